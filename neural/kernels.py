@@ -1,0 +1,350 @@
+"""Numba kernels: one call per frame steps every robot's vision system.
+
+Layout: images are float32 (n, H, W), C-contiguous; the per-robot loop is
+inside the kernel, and every stage is a plain loop over rows with a
+contiguous inner loop over x so that LLVM vectorises it.  Scalars arrive
+packed in one float64 array (``pack_coefficients``) to keep the call cheap.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from neural._jit import kernel
+from neural.params import VisionParams
+
+__all__ = [
+    "FLUSH",
+    "LAYER_NAMES",
+    "gaussian_kernel_1d",
+    "lateral_kernel_1d",
+    "pack_coefficients",
+    "vision_step",
+]
+
+#: Decaying state below this magnitude (gray levels) is set to zero, so
+#: that it never becomes subnormal (subnormal arithmetic is 3-4x slower).
+FLUSH = 1e-6
+
+#: Maps recorded for one robot when asked (``VisionSystem.step(record=i)``).
+LAYER_NAMES = ("on", "off", "s_lgmd1", "s_lgmd2", "dsn")
+
+# Indices into the packed coefficient vector.
+C_W_INH, C_A_RISE, C_A_DECAY, C_A_DELAY, C_W1, C_W2 = range(6)
+C_L1 = 6  # theta_on, theta_off, theta_on_off, k_sig, delta_c, k_sp, threshold
+C_L2 = 13
+C_DSN = 20  # scale, k_sig, delta_c, k_sp, threshold
+C_N_SP, C_TURN_GAIN, C_A_TURN, C_MODEL = 25, 26, 27, 28
+N_COEF = 29
+
+# Scratch planes.
+S_P, S_TMP, S_PE, S_PI, S_FON, S_FOFF, S_LON, S_LOFF, S_S1, S_S2, S_DSN = range(11)
+N_SCRATCH = 11
+
+ONE_BELOW = math.nextafter(1.0, 0.0)
+MAX_SPIKES = 10_000
+
+
+def gaussian_kernel_1d(size: int, sigma: float) -> np.ndarray:
+    """1-D factor of a normalised separable Gaussian (Eq. 2's W_e / W_i)."""
+    x = np.arange(size) - size // 2
+    g = np.exp(-(x**2) / (2.0 * sigma**2))
+    return (g / g.sum()).astype(np.float32)
+
+
+def lateral_kernel_1d(params: VisionParams) -> np.ndarray:
+    """v with W_l = 0.5 v v^T - 0.5 delta: W_l as a separable pass plus a centre term."""
+    v = np.array([0.5, 1.0, 0.5], dtype=np.float32)
+    w_l = np.array(params.medulla.lateral_kernel)
+    rebuilt = 0.5 * np.outer(v, v)
+    rebuilt[1, 1] -= 0.5
+    if not np.allclose(rebuilt, w_l):
+        raise ValueError("medulla.lateral_kernel is not 0.5 v v^T - 0.5 delta")
+    return v
+
+
+def _neuron(p) -> list[float]:
+    return [p.theta_on, p.theta_off, p.theta_on_off, p.k_sig, p.delta_c, p.k_sp, p.threshold]
+
+
+def pack_coefficients(params: VisionParams) -> np.ndarray:
+    """Every scalar the kernel needs, in the order of the C_* indices."""
+    d = params.dsn
+    values = [
+        params.lamina.inhibitory_weight,
+        params.rise_coefficient,
+        params.decay_coefficient,
+        params.delay_coefficient,
+        params.medulla.on_inhibition_bias,
+        params.medulla.off_local_bias,
+        *_neuron(params.lgmd1),
+        *_neuron(params.lgmd2),
+        d.correlator_scale, d.k_sig, d.delta_c, d.k_sp, d.threshold,
+        params.recognition.collision_spikes,
+        params.recognition.turning_gain,
+        params.turning_coefficient,
+        params.model_index,
+    ]
+    coef = np.array(values, dtype=np.float64)
+    assert coef.shape == (N_COEF,)
+    return coef
+
+
+@kernel
+def _flush(v):
+    return v if abs(v) >= FLUSH else np.float32(0.0)
+
+
+@kernel
+def _conv_x(src, dst, k):
+    # zero-padded 'same' convolution along x (k is symmetric)
+    h, w = src.shape
+    r = k.shape[0] // 2
+    for y in range(h):
+        for x in range(w):
+            dst[y, x] = 0.0
+        for t in range(k.shape[0]):
+            off = t - r
+            wt = k[t]
+            for x in range(max(0, -off), min(w, w - off)):
+                dst[y, x] += wt * src[y, x + off]
+
+
+@kernel
+def _conv_y(src, dst, k):
+    h, w = src.shape
+    r = k.shape[0] // 2
+    for y in range(h):
+        for x in range(w):
+            dst[y, x] = 0.0
+        for t in range(k.shape[0]):
+            yy = y + t - r
+            if 0 <= yy < h:
+                wt = k[t]
+                for x in range(w):
+                    dst[y, x] += wt * src[yy, x]
+
+
+@kernel
+def _retina(frame, lum, ret, a, primed, out):
+    """Eq. 1; ret holds P(t-1) .. P(t-N_i). A robot's first frame gives P = 0."""
+    h, w = frame.shape
+    n_i = ret.shape[0]
+    for y in range(h):
+        for x in range(w):
+            now = np.float32(frame[y, x])
+            before = lum[y, x] if primed else now
+            p = now - before
+            for i in range(n_i):
+                p += a[i] * ret[i, y, x]
+            p = _flush(p)
+            for i in range(n_i - 1, 0, -1):
+                ret[i, y, x] = ret[i - 1, y, x]
+            if n_i > 0:
+                ret[0, y, x] = p
+            lum[y, x] = now
+            out[y, x] = p
+
+
+@kernel
+def _lamina(sc, ke, ki, w_inh):
+    """Eq. 2-4: band-pass, then the ON/OFF half-wave split into S_FON / S_FOFF."""
+    _conv_x(sc[S_P], sc[S_TMP], ke)
+    _conv_y(sc[S_TMP], sc[S_PE], ke)
+    _conv_x(sc[S_P], sc[S_TMP], ki)
+    _conv_y(sc[S_TMP], sc[S_PI], ki)
+    h, w = sc.shape[1], sc.shape[2]
+    for y in range(h):
+        for x in range(w):
+            b = sc[S_PE, y, x] - w_inh * sc[S_PI, y, x]
+            sc[S_FON, y, x] = max(b, np.float32(0.0))
+            sc[S_FOFF, y, x] = max(-b, np.float32(0.0))
+
+
+@kernel
+def _adapt(chan, x_prev, d, a_rise, a_decay):
+    """Eq. 5-6 in place: chan X becomes F = [X - D]+, D lagging X by a frame.
+
+    D is read before it takes in X(t), so a fast onset (tau_1) still leaves F
+    its full size on the frame the signal arrives.
+    """
+    h, w = chan.shape
+    for y in range(h):
+        for x in range(w):
+            xv = chan[y, x]
+            dv = d[y, x]
+            g = a_rise if xv >= x_prev[y, x] else a_decay
+            chan[y, x] = max(xv - dv, np.float32(0.0))
+            d[y, x] = _flush(dv + g * (xv - dv))
+            x_prev[y, x] = xv
+
+
+@kernel
+def _lateral(src, dst, tmp, v):
+    """dst = src * W_l, with W_l = 0.5 v v^T - 0.5 delta."""
+    _conv_x(src, tmp, v)
+    _conv_y(tmp, dst, v)
+    h, w = src.shape
+    for y in range(h):
+        for x in range(w):
+            dst[y, x] = np.float32(0.5) * (dst[y, x] - src[y, x])
+
+
+@kernel
+def _lgmd_maps(sc, w1, w2, c, base1, base2):
+    """Eq. 7-8 for both LGMDs; returns the two spatial sums (lobula input)."""
+    h, w = sc.shape[1], sc.shape[2]
+    t1on, t1off, t1x = c[base1], c[base1 + 1], c[base1 + 2]
+    t2on, t2off, t2x = c[base2], c[base2 + 1], c[base2 + 2]
+    zero = np.float32(0.0)
+    sum1 = 0.0
+    sum2 = 0.0
+    for y in range(h):
+        for x in range(w):
+            s_on = max(sc[S_FON, y, x] - w1 * sc[S_LON, y, x], zero)
+            s_off = max(sc[S_LOFF, y, x] - w2 * sc[S_FOFF, y, x], zero)
+            s1 = t1on * s_on + t1off * s_off + t1x * s_on * s_off
+            s2 = t2on * s_on + t2off * s_off + t2x * s_on * s_off
+            sc[S_S1, y, x] = s1
+            sc[S_S2, y, x] = s2
+            sum1 += s1
+            sum2 += s2
+    return sum1, sum2
+
+
+@kernel
+def _dsn_map(sc, d_on, d_off, offsets):
+    """Eq. 9: ON + OFF Reichardt correlators along x; rightward is positive."""
+    h, w = sc.shape[1], sc.shape[2]
+    acc = sc[S_DSN]
+    f_on = sc[S_FON]
+    f_off = sc[S_FOFF]
+    for y in range(h):
+        for x in range(w):
+            acc[y, x] = 0.0
+        for k in range(offsets.shape[0]):
+            i = offsets[k]
+            for x in range(w - i):
+                acc[y, x] += (
+                    d_on[y, x] * f_on[y, x + i] - d_on[y, x + i] * f_on[y, x]
+                    + d_off[y, x] * f_off[y, x + i] - d_off[y, x + i] * f_off[y, x]
+                )
+    total = 0.0
+    for y in range(h):
+        for x in range(w):
+            total += acc[y, x]
+    return total
+
+
+@kernel
+def _delay(d_on, d_off, f_on, f_off, g):
+    """D' (Eq. 7) takes in F(t) after use, so the medulla sees F up to t-1."""
+    h, w = f_on.shape
+    for y in range(h):
+        for x in range(w):
+            d_on[y, x] = _flush(d_on[y, x] + g * (f_on[y, x] - d_on[y, x]))
+            d_off[y, x] = _flush(d_off[y, x] + g * (f_off[y, x] - d_off[y, x]))
+
+
+@kernel
+def _sigmoid(total, n_px, k_sig):
+    return 1.0 / (1.0 + math.exp(-abs(total) / (n_px * k_sig)))
+
+
+@kernel
+def _spikes(excess, k_sp):
+    """Eq. 10: floor(exp(K_sp (U - T_sp))); capped so it fits an int."""
+    return min(math.floor(math.exp(k_sp * excess)), MAX_SPIKES)
+
+
+@kernel
+def _lobula(sum1, sum2, sum_dsn, n_px, c, pot, spk):
+    """Sigmoids, potentials in the four columns, and Eq. 10 spikes."""
+    for j in range(2):
+        base = C_L1 if j == 0 else C_L2
+        u = min(_sigmoid(sum1 if j == 0 else sum2, n_px, c[base + 3]) - c[base + 4], ONE_BELOW)
+        pot[j] = u
+        spk[j] = _spikes(u - c[base + 6], c[base + 5])
+    dc = c[C_DSN + 2]
+    x = sum_dsn * c[C_DSN]
+    u = min(max((_sigmoid(x, n_px, c[C_DSN + 1]) - dc) / (1.0 - dc), 0.0), ONE_BELOW)
+    pot[2] = u if x > 0 else 0.0
+    pot[3] = -u if x < 0 else 0.0
+    s = _spikes(u - c[C_DSN + 4], c[C_DSN + 3])
+    spk[2] = s if x > 0 else 0
+    spk[3] = s if x < 0 else 0
+
+
+@kernel
+def _switch(counts, model, n_sp):
+    """Section II.B: competition, pattern, Eq. 11 collision. Returns (pattern, col).
+
+    counts: spikes of LGMD1, LGMD2, DSN-R, DSN-L over the window. The LGMD
+    side's rate is LGMD1 + LGMD2 (LGMD2 alone for model 'lgmd2'); the DSN
+    side's is DSN-R + DSN-L (model 'lgmds+dsns' only). The side with more
+    spikes wins and silences the other.
+    """
+    lg = counts[1] + (counts[0] if model != 2 else 0)
+    ds = counts[2] + counts[3] if model == 0 else 0
+    if ds > lg:
+        return (3 if counts[2] >= counts[3] else 4), False
+    if counts[1] > 0:
+        return 2, lg >= n_sp
+    if model != 2 and counts[0] > 0:
+        return 1, False
+    return 0, False
+
+
+@kernel
+def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, turning,
+                sc, ke, ki, kl, a, offsets, c, layer_robot, layers,
+                potentials, spikes, pattern, collision):
+    """Step every robot's vision system by one frame (all arrays C-contiguous).
+
+    frames (n, H, W) uint8 or float32 in [0, 255]; lum (n, H, W), ret (n, N_i,
+    H, W), adapt (n, 4, H, W) = X_on(t-1), X_off(t-1), D_on, D_off; delay (n,
+    2, H, W) = D'_on, D'_off; primed (n,) bool; spike_hist (n, N_t, 4) int64;
+    hist_pos (1,) int64; turning (n,) float64 TR'; sc (N_SCRATCH, H, W)
+    scratch; layers (5, H, W) filled for robot ``layer_robot`` (-1: none).
+    Outputs: potentials (n, 4), spikes (n, 4), pattern (n,), collision (n,).
+    """
+    n, h, w = frames.shape
+    n_px = float(h * w)
+    pos = hist_pos[0]
+    n_t = spike_hist.shape[1]
+    model = int(c[C_MODEL])
+    counts = np.zeros(4, dtype=np.int64)
+    c32 = c.astype(np.float32)
+    for r in range(n):
+        _retina(frames[r], lum[r], ret[r], a, primed[r], sc[S_P])
+        primed[r] = True
+        _lamina(sc, ke, ki, np.float32(c[C_W_INH]))
+        a_rise, a_decay = np.float32(c[C_A_RISE]), np.float32(c[C_A_DECAY])
+        _adapt(sc[S_FON], adapt[r, 0], adapt[r, 2], a_rise, a_decay)
+        _adapt(sc[S_FOFF], adapt[r, 1], adapt[r, 3], a_rise, a_decay)
+        _lateral(delay[r, 0], sc[S_LON], sc[S_TMP], kl)
+        _lateral(delay[r, 1], sc[S_LOFF], sc[S_TMP], kl)
+        sum1, sum2 = _lgmd_maps(sc, np.float32(c[C_W1]), np.float32(c[C_W2]),
+                                c32, C_L1, C_L2)
+        sum_dsn = _dsn_map(sc, delay[r, 0], delay[r, 1], offsets)
+        if r == layer_robot:
+            for k, plane in enumerate((S_FON, S_FOFF, S_S1, S_S2, S_DSN)):
+                layers[k] = sc[plane]
+        _delay(delay[r, 0], delay[r, 1], sc[S_FON], sc[S_FOFF], np.float32(c[C_A_DELAY]))
+        _lobula(sum1, sum2, sum_dsn, n_px, c, potentials[r], spikes[r])
+
+        spike_hist[r, pos] = spikes[r]
+        for j in range(4):
+            counts[j] = 0
+            for t in range(n_t):
+                counts[j] += spike_hist[r, t, j]
+        p, col = _switch(counts, model, c[C_N_SP])
+        pattern[r] = p
+        collision[r] = col
+        u_dsn = potentials[r, 2] + potentials[r, 3]
+        target = c[C_TURN_GAIN] * u_dsn if p >= 3 else 0.0
+        tr = turning[r] + c[C_A_TURN] * (target - turning[r])
+        turning[r] = tr if abs(tr) >= FLUSH else 0.0
+    hist_pos[0] = (pos + 1) % n_t

@@ -1,0 +1,117 @@
+"""The numba kernels against the slow NumPy reference, layer by layer."""
+
+import numpy as np
+import pytest
+
+import neural
+from reference_neural import ReferenceVision
+from runs.synthetic import make_clip
+
+
+def _random_sequence(rng, n_frames, h, w):
+    """Moving blobs plus noise: activity in every layer, ON and OFF, both directions."""
+    yy, xx = np.mgrid[0:h, 0:w]
+    frames = []
+    for t in range(n_frames):
+        img = 120 + 40 * np.sin(0.3 * xx + 0.5 * t) * np.cos(0.2 * yy - 0.3 * t)
+        cx, cy = (5 + 2.5 * t) % w, h / 2 + 10 * np.sin(0.2 * t)
+        img -= 90 * (np.hypot(xx - cx, yy - cy) < 4 + 0.5 * t)
+        frames.append(img + rng.normal(0, 3, (h, w)))
+    return np.clip(np.array(frames), 0, 255)
+
+
+def _compare(params, clip, record=0):
+    n_frames, h, w = clip.shape
+    vision = neural.VisionSystem(params, n_robots=1, height=h, width=w)
+    ref = ReferenceVision(params, h, w)
+    for t in range(n_frames):
+        out = vision.step(clip[t][None], record=record)
+        pot, spk, pattern, col, turning, layers = ref.step(clip[t])
+        for name, expected in layers.items():
+            scale = max(1.0, np.abs(expected).max())
+            np.testing.assert_allclose(out.layers[name], expected, rtol=0, atol=2e-4 * scale,
+                                       err_msg=f"layer {name} frame {t}")
+        np.testing.assert_allclose(out.potentials[0], pot, rtol=1e-4, atol=1e-5,
+                                   err_msg=f"potentials frame {t}")
+        np.testing.assert_array_equal(out.spikes[0], spk, err_msg=f"spikes frame {t}")
+        assert out.pattern[0] == pattern, t
+        assert out.collision[0] == col, t
+        np.testing.assert_allclose(out.turning[0], turning, rtol=1e-4, atol=1e-5)
+
+
+@pytest.mark.parametrize("model", neural.MODELS)
+def test_kernels_match_reference_on_random_sequences(model):
+    rng = np.random.default_rng(1)
+    clip = _random_sequence(rng, 30, 72, 99).astype(np.float32)
+    _compare(neural.VisionParams(model=model), clip)
+
+
+def test_kernels_match_reference_on_uint8_translation_and_odd_size():
+    clip = make_clip("right", 20.0, seed=3)[:40]
+    _compare(neural.VisionParams(), clip)
+    rng = np.random.default_rng(2)
+    odd = np.rint(_random_sequence(rng, 15, 37, 53)).astype(np.uint8)
+    _compare(neural.VisionParams(), odd)
+
+
+def test_batched_equals_unbatched():
+    rng = np.random.default_rng(4)
+    clips = [_random_sequence(rng, 20, 72, 99).astype(np.float32) for _ in range(3)]
+    batch = neural.VisionSystem(neural.VisionParams(), n_robots=3)
+    singles = [neural.VisionSystem(neural.VisionParams(), n_robots=1) for _ in range(3)]
+    for t in range(20):
+        out = batch.step(np.stack([c[t] for c in clips]))
+        for i, single in enumerate(singles):
+            one = single.step(clips[i][t][None])
+            np.testing.assert_array_equal(out.potentials[i], one.potentials[0])
+            np.testing.assert_array_equal(out.spikes[i], one.spikes[0])
+            assert out.pattern[i] == one.pattern[0]
+
+
+def test_robots_are_independent():
+    """Robot 0's outputs do not change when the others' frames do."""
+    rng = np.random.default_rng(5)
+    clip = _random_sequence(rng, 20, 72, 99).astype(np.float32)
+    a = neural.VisionSystem(neural.VisionParams(), n_robots=3)
+    b = neural.VisionSystem(neural.VisionParams(), n_robots=3)
+    for t in range(20):
+        others_a = rng.uniform(0, 255, (2, 72, 99)).astype(np.float32)
+        others_b = np.zeros((2, 72, 99), np.float32)
+        oa = a.step(np.concatenate([clip[t][None], others_a]))
+        ob = b.step(np.concatenate([clip[t][None], others_b]))
+        np.testing.assert_array_equal(oa.potentials[0], ob.potentials[0])
+        np.testing.assert_array_equal(oa.spikes[0], ob.spikes[0])
+        assert oa.turning[0] == ob.turning[0]
+
+
+def test_same_input_same_output_bit_for_bit():
+    clip = make_clip("looming", 20.0, seed=7)
+    runs = []
+    for _ in range(2):
+        vision = neural.VisionSystem(neural.VisionParams(), n_robots=1)
+        runs.append(np.array([vision.step(f[None]).potentials[0] for f in clip]))
+    np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_reset_forgets_the_past():
+    clip = make_clip("looming", 20.0, seed=8)
+    vision = neural.VisionSystem(neural.VisionParams(), n_robots=1)
+    first = [vision.step(f[None]).potentials[0] for f in clip]
+    vision.reset()
+    second = [vision.step(f[None]).potentials[0] for f in clip]
+    np.testing.assert_array_equal(np.array(first), np.array(second))
+
+
+def test_decaying_state_never_goes_subnormal():
+    clip = make_clip("looming", 20.0, seed=9)
+    vision = neural.VisionSystem(neural.VisionParams(), n_robots=1)
+    for f in clip:
+        vision.step(f[None])
+    still = np.repeat(clip[-1:], 400, axis=0)  # long quiet tail: everything decays
+    for f in still:
+        vision.step(f[None])
+    tiny = np.finfo(np.float32).tiny
+    s = vision.state
+    for name, array in (("retina", s.retina), ("adapt", s.adapt), ("delay", s.delay)):
+        nonzero = np.abs(array[array != 0])
+        assert nonzero.size == 0 or nonzero.min() >= tiny, name
