@@ -19,7 +19,7 @@ __all__ = [
     "FLUSH",
     "LAYER_NAMES",
     "gaussian_kernel_1d",
-    "lateral_kernel_1d",
+    "check_lateral_kernel",
     "pack_coefficients",
     "vision_step",
 ]
@@ -54,15 +54,13 @@ def gaussian_kernel_1d(size: int, sigma: float) -> np.ndarray:
     return (g / g.sum()).astype(np.float32)
 
 
-def lateral_kernel_1d(params: VisionParams) -> np.ndarray:
-    """v with W_l = 0.5 v v^T - 0.5 delta: W_l as a separable pass plus a centre term."""
-    v = np.array([0.5, 1.0, 0.5], dtype=np.float32)
-    w_l = np.array(params.medulla.lateral_kernel)
+def check_lateral_kernel(params: VisionParams) -> None:
+    """The kernel applies W_l as 0.5 v v^T - 0.5 delta, v = (0.5, 1, 0.5)."""
+    v = np.array([0.5, 1.0, 0.5])
     rebuilt = 0.5 * np.outer(v, v)
     rebuilt[1, 1] -= 0.5
-    if not np.allclose(rebuilt, w_l):
+    if not np.allclose(rebuilt, np.array(params.medulla.lateral_kernel)):
         raise ValueError("medulla.lateral_kernel is not 0.5 v v^T - 0.5 delta")
-    return v
 
 
 def _neuron(p) -> list[float]:
@@ -97,155 +95,173 @@ def _flush(v):
     return v if abs(v) >= FLUSH else np.float32(0.0)
 
 
+# The row loops below index whole arrays (a[y, x]) instead of taking row
+# slices: every numba slice costs an atomic reference-count pair, which at
+# 72 rows x a dozen slices was half the frame. Offsets are kept provably
+# non-negative so that LLVM drops the negative-index wraparound and
+# vectorises the inner loops.
+
+
 @kernel
-def _conv_x(src, dst, k):
-    # zero-padded 'same' convolution along x (k is symmetric)
-    h, w = src.shape
-    r = k.shape[0] // 2
-    for y in range(h):
+def _row_conv(pad, out, y, k):
+    """out[y] = k * pad, pad being a row zero-padded by len(k) // 2 each side."""
+    w = out.shape[1]
+    w0 = k[0]
+    for x in range(w):
+        out[y, x] = w0 * pad[x]
+    for t in range(1, k.shape[0]):
+        wt = k[t]
         for x in range(w):
-            dst[y, x] = 0.0
-        for t in range(k.shape[0]):
-            off = t - r
-            wt = k[t]
-            for x in range(max(0, -off), min(w, w - off)):
-                dst[y, x] += wt * src[y, x + off]
+            out[y, x] += wt * pad[x + t]
 
 
 @kernel
-def _conv_y(src, dst, k):
-    h, w = src.shape
-    r = k.shape[0] // 2
-    for y in range(h):
-        for x in range(w):
-            dst[y, x] = 0.0
-        for t in range(k.shape[0]):
-            yy = y + t - r
-            if 0 <= yy < h:
-                wt = k[t]
-                for x in range(w):
-                    dst[y, x] += wt * src[yy, x]
+def _retina_rows(frame, lum, ret, a, primed, ke, ki, pad_e, pad_i, tmp_e, tmp_i):
+    """Eq. 1 per row, then the horizontal half of Eq. 2 for W_e and W_i.
 
-
-@kernel
-def _retina(frame, lum, ret, a, primed, out):
-    """Eq. 1; ret holds P(t-1) .. P(t-N_i). A robot's first frame gives P = 0."""
+    ret holds P(t-1) .. P(t-N_i); a robot's first frame gives P = 0.
+    """
     h, w = frame.shape
     n_i = ret.shape[0]
+    re, ri = max(ke.shape[0] // 2, 0), max(ki.shape[0] // 2, 0)
     for y in range(h):
+        if not primed:
+            for x in range(w):
+                lum[y, x] = frame[y, x]
         for x in range(w):
             now = np.float32(frame[y, x])
-            before = lum[y, x] if primed else now
-            p = now - before
-            for i in range(n_i):
-                p += a[i] * ret[i, y, x]
-            p = _flush(p)
-            for i in range(n_i - 1, 0, -1):
+            pad_e[re + x] = now - lum[y, x]
+            lum[y, x] = now
+        for i in range(n_i):
+            ai = a[i]
+            for x in range(w):
+                pad_e[re + x] += ai * ret[i, y, x]
+        for x in range(w):
+            pad_e[re + x] = _flush(pad_e[re + x])
+        for i in range(n_i - 1, 0, -1):
+            for x in range(w):
                 ret[i, y, x] = ret[i - 1, y, x]
+        for x in range(w):
+            p = pad_e[re + x]
+            pad_i[ri + x] = p
             if n_i > 0:
                 ret[0, y, x] = p
-            lum[y, x] = now
-            out[y, x] = p
+        _row_conv(pad_e, tmp_e, y, ke)
+        _row_conv(pad_i, tmp_i, y, ki)
 
 
 @kernel
-def _lamina(sc, ke, ki, w_inh):
-    """Eq. 2-4: band-pass, then the ON/OFF half-wave split into S_FON / S_FOFF."""
-    _conv_x(sc[S_P], sc[S_TMP], ke)
-    _conv_y(sc[S_TMP], sc[S_PE], ke)
-    _conv_x(sc[S_P], sc[S_TMP], ki)
-    _conv_y(sc[S_TMP], sc[S_PI], ki)
-    h, w = sc.shape[1], sc.shape[2]
-    for y in range(h):
-        for x in range(w):
-            b = sc[S_PE, y, x] - w_inh * sc[S_PI, y, x]
-            sc[S_FON, y, x] = max(b, np.float32(0.0))
-            sc[S_FOFF, y, x] = max(-b, np.float32(0.0))
-
-
-@kernel
-def _adapt(chan, x_prev, d, a_rise, a_decay):
-    """Eq. 5-6 in place: chan X becomes F = [X - D]+, D lagging X by a frame.
-
-    D is read before it takes in X(t), so a fast onset (tau_1) still leaves F
-    its full size on the frame the signal arrives.
-    """
-    h, w = chan.shape
-    for y in range(h):
-        for x in range(w):
-            xv = chan[y, x]
-            dv = d[y, x]
-            g = a_rise if xv >= x_prev[y, x] else a_decay
-            chan[y, x] = max(xv - dv, np.float32(0.0))
-            d[y, x] = _flush(dv + g * (xv - dv))
-            x_prev[y, x] = xv
-
-
-@kernel
-def _lateral(src, dst, tmp, v):
-    """dst = src * W_l, with W_l = 0.5 v v^T - 0.5 delta."""
-    _conv_x(src, tmp, v)
-    _conv_y(tmp, dst, v)
+def _col_conv(src, y, k, out):
+    """out = sum_t k[t] src[y + t - r] (zero outside the image)."""
     h, w = src.shape
-    for y in range(h):
-        for x in range(w):
-            dst[y, x] = np.float32(0.5) * (dst[y, x] - src[y, x])
+    r = k.shape[0] // 2
+    for x in range(w):
+        out[x] = 0.0
+    for t in range(k.shape[0]):
+        yy = y + t - r
+        if 0 <= yy < h:
+            wt = k[t]
+            for x in range(w):
+                out[x] += wt * src[yy, x]
 
 
 @kernel
-def _lgmd_maps(sc, w1, w2, c, base1, base2):
-    """Eq. 7-8 for both LGMDs; returns the two spatial sums (lobula input)."""
+def _lamina_rows(sc, ke, ki, w_inh, adapt, a_rise, a_decay, pe, pi):
+    """Vertical half of Eq. 2, Eq. 3-4 (band-pass, ON/OFF) and Eq. 5-6.
+
+    F = [X - D]+ with D read before it takes in X(t): D lags X by one frame,
+    so the fast onset (tau_1) still leaves F its full size on the frame the
+    signal arrives. Writes F_on, F_off into S_FON, S_FOFF.
+    """
     h, w = sc.shape[1], sc.shape[2]
-    t1on, t1off, t1x = c[base1], c[base1 + 1], c[base1 + 2]
-    t2on, t2off, t2x = c[base2], c[base2 + 1], c[base2 + 2]
     zero = np.float32(0.0)
-    sum1 = 0.0
-    sum2 = 0.0
+    tmp_e, tmp_i = sc[S_TMP], sc[S_P]
+    for y in range(h):
+        _col_conv(tmp_e, y, ke, pe)
+        _col_conv(tmp_i, y, ki, pi)
+        for x in range(w):
+            b = pe[x] - w_inh * pi[x]
+            x_on = max(b, zero)
+            x_off = max(-b, zero)
+            g_on = a_rise if x_on >= adapt[0, y, x] else a_decay
+            g_off = a_rise if x_off >= adapt[1, y, x] else a_decay
+            d_on = adapt[2, y, x]
+            d_off = adapt[3, y, x]
+            sc[S_FON, y, x] = max(x_on - d_on, zero)
+            sc[S_FOFF, y, x] = max(x_off - d_off, zero)
+            adapt[2, y, x] = _flush(d_on + g_on * (x_on - d_on))
+            adapt[3, y, x] = _flush(d_off + g_off * (x_off - d_off))
+            adapt[0, y, x] = x_on
+            adapt[1, y, x] = x_off
+
+
+@kernel
+def _lateral(src, dst, tmp, pad):
+    """dst = src * W_l with W_l = 0.5 v v^T - 0.5 delta, v = (0.5, 1, 0.5)."""
+    h, w = src.shape
+    half = np.float32(0.5)
     for y in range(h):
         for x in range(w):
-            s_on = max(sc[S_FON, y, x] - w1 * sc[S_LON, y, x], zero)
-            s_off = max(sc[S_LOFF, y, x] - w2 * sc[S_FOFF, y, x], zero)
-            s1 = t1on * s_on + t1off * s_off + t1x * s_on * s_off
-            s2 = t2on * s_on + t2off * s_off + t2x * s_on * s_off
-            sc[S_S1, y, x] = s1
-            sc[S_S2, y, x] = s2
-            sum1 += s1
-            sum2 += s2
-    return sum1, sum2
+            pad[x + 1] = src[y, x]
+        for x in range(w):
+            tmp[y, x] = half * pad[x] + pad[x + 1] + half * pad[x + 2]
+    for y in range(h):
+        up = max(y - 1, 0)
+        down = min(y + 1, h - 1)
+        g_up = half if y > 0 else np.float32(0.0)
+        g_down = half if y < h - 1 else np.float32(0.0)
+        for x in range(w):
+            v = tmp[y, x] + g_up * tmp[up, x] + g_down * tmp[down, x]
+            dst[y, x] = half * (v - src[y, x])
 
 
 @kernel
 def _dsn_map(sc, d_on, d_off, offsets):
     """Eq. 9: ON + OFF Reichardt correlators along x; rightward is positive."""
     h, w = sc.shape[1], sc.shape[2]
-    acc = sc[S_DSN]
-    f_on = sc[S_FON]
-    f_off = sc[S_FOFF]
+    f_on, f_off, acc = sc[S_FON], sc[S_FOFF], sc[S_DSN]
+    total = 0.0
     for y in range(h):
         for x in range(w):
             acc[y, x] = 0.0
         for k in range(offsets.shape[0]):
-            i = offsets[k]
+            i = max(offsets[k], 0)
             for x in range(w - i):
-                acc[y, x] += (
-                    d_on[y, x] * f_on[y, x + i] - d_on[y, x + i] * f_on[y, x]
-                    + d_off[y, x] * f_off[y, x + i] - d_off[y, x + i] * f_off[y, x]
-                )
-    total = 0.0
-    for y in range(h):
+                acc[y, x] += (d_on[y, x] * f_on[y, x + i] - d_on[y, x + i] * f_on[y, x]
+                              + d_off[y, x] * f_off[y, x + i] - d_off[y, x + i] * f_off[y, x])
         for x in range(w):
             total += acc[y, x]
     return total
 
 
 @kernel
-def _delay(d_on, d_off, f_on, f_off, g):
-    """D' (Eq. 7) takes in F(t) after use, so the medulla sees F up to t-1."""
-    h, w = f_on.shape
+def _lgmd_rows(sc, delay, w1, w2, c, g_delay):
+    """Eq. 7-8 for both LGMDs; returns the two spatial sums (lobula input).
+
+    Also lets D' (Eq. 7) take in F(t), after every reader of D'(t) is done:
+    the medulla sees F up to t-1 through D'.
+    """
+    h, w = sc.shape[1], sc.shape[2]
+    t1on, t1off, t1x = c[C_L1], c[C_L1 + 1], c[C_L1 + 2]
+    t2on, t2off, t2x = c[C_L2], c[C_L2 + 1], c[C_L2 + 2]
+    zero = np.float32(0.0)
+    sum1 = 0.0
+    sum2 = 0.0
     for y in range(h):
         for x in range(w):
-            d_on[y, x] = _flush(d_on[y, x] + g * (f_on[y, x] - d_on[y, x]))
-            d_off[y, x] = _flush(d_off[y, x] + g * (f_off[y, x] - d_off[y, x]))
+            f_on = sc[S_FON, y, x]
+            f_off = sc[S_FOFF, y, x]
+            s_on = max(f_on - w1 * sc[S_LON, y, x], zero)
+            s_off = max(sc[S_LOFF, y, x] - w2 * f_off, zero)
+            s1 = t1on * s_on + t1off * s_off + t1x * s_on * s_off
+            s2 = t2on * s_on + t2off * s_off + t2x * s_on * s_off
+            sc[S_S1, y, x] = s1
+            sc[S_S2, y, x] = s2
+            sum1 += s1
+            sum2 += s2
+            delay[0, y, x] = _flush(delay[0, y, x] + g_delay * (f_on - delay[0, y, x]))
+            delay[1, y, x] = _flush(delay[1, y, x] + g_delay * (f_off - delay[1, y, x]))
+    return sum1, sum2
 
 
 @kernel
@@ -299,7 +315,7 @@ def _switch(counts, model, n_sp):
 
 @kernel
 def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, turning,
-                sc, ke, ki, kl, a, offsets, c, layer_robot, layers,
+                sc, ke, ki, a, offsets, c, layer_robot, layers,
                 potentials, spikes, pattern, collision):
     """Step every robot's vision system by one frame (all arrays C-contiguous).
 
@@ -317,22 +333,28 @@ def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, tu
     model = int(c[C_MODEL])
     counts = np.zeros(4, dtype=np.int64)
     c32 = c.astype(np.float32)
+    w_inh = np.float32(c[C_W_INH])
+    a_rise, a_decay = np.float32(c[C_A_RISE]), np.float32(c[C_A_DECAY])
+    g_delay = np.float32(c[C_A_DELAY])
+    pad_e = np.zeros(w + 2 * (ke.shape[0] // 2), np.float32)
+    pad_i = np.zeros(w + 2 * (ki.shape[0] // 2), np.float32)
+    pad_l = np.zeros(w + 2, np.float32)
+    pe = np.zeros(w, np.float32)
+    pi = np.zeros(w, np.float32)
     for r in range(n):
-        _retina(frames[r], lum[r], ret[r], a, primed[r], sc[S_P])
+        # S_TMP / S_P hold the horizontally filtered W_e / W_i passes
+        _retina_rows(frames[r], lum[r], ret[r], a, primed[r], ke, ki, pad_e, pad_i,
+                     sc[S_TMP], sc[S_P])
         primed[r] = True
-        _lamina(sc, ke, ki, np.float32(c[C_W_INH]))
-        a_rise, a_decay = np.float32(c[C_A_RISE]), np.float32(c[C_A_DECAY])
-        _adapt(sc[S_FON], adapt[r, 0], adapt[r, 2], a_rise, a_decay)
-        _adapt(sc[S_FOFF], adapt[r, 1], adapt[r, 3], a_rise, a_decay)
-        _lateral(delay[r, 0], sc[S_LON], sc[S_TMP], kl)
-        _lateral(delay[r, 1], sc[S_LOFF], sc[S_TMP], kl)
-        sum1, sum2 = _lgmd_maps(sc, np.float32(c[C_W1]), np.float32(c[C_W2]),
-                                c32, C_L1, C_L2)
+        _lamina_rows(sc, ke, ki, w_inh, adapt[r], a_rise, a_decay, pe, pi)
+        _lateral(delay[r, 0], sc[S_LON], sc[S_PE], pad_l)
+        _lateral(delay[r, 1], sc[S_LOFF], sc[S_PE], pad_l)
         sum_dsn = _dsn_map(sc, delay[r, 0], delay[r, 1], offsets)
+        sum1, sum2 = _lgmd_rows(sc, delay[r], np.float32(c[C_W1]), np.float32(c[C_W2]),
+                                c32, g_delay)
         if r == layer_robot:
             for k, plane in enumerate((S_FON, S_FOFF, S_S1, S_S2, S_DSN)):
                 layers[k] = sc[plane]
-        _delay(delay[r, 0], delay[r, 1], sc[S_FON], sc[S_FOFF], np.float32(c[C_A_DELAY]))
         _lobula(sum1, sum2, sum_dsn, n_px, c, potentials[r], spikes[r])
 
         spike_hist[r, pos] = spikes[r]

@@ -97,7 +97,7 @@ class VisionSystem:
         lam = params.lamina
         self._ke = kernels.gaussian_kernel_1d(lam.excitatory_size_px, lam.excitatory_sigma_px)
         self._ki = kernels.gaussian_kernel_1d(lam.inhibitory_size_px, lam.inhibitory_sigma_px)
-        self._kl = kernels.lateral_kernel_1d(params)
+        kernels.check_lateral_kernel(params)
         self._a = np.array(params.retina.persistence_weights, np.float32)
         self._offsets = np.array(params.medulla.correlator_offsets, np.int64)
         self._coef = kernels.pack_coefficients(params)
@@ -141,7 +141,7 @@ class VisionSystem:
         s = self.state
         kernels.vision_step(
             frames, s.lum, s.retina, s.adapt, s.delay, s.primed, s.spike_history,
-            s.history_pos, s.turning, self._scratch, self._ke, self._ki, self._kl,
+            s.history_pos, s.turning, self._scratch, self._ke, self._ki,
             self._a, self._offsets, self._coef, -1 if record is None else record, layers,
             potentials, spikes, pattern, collision,
         )
