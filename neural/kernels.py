@@ -40,7 +40,9 @@ C_N_SP, C_TURN_GAIN, C_A_TURN, C_MODEL = 25, 26, 27, 28
 N_COEF = 29
 
 # Scratch planes.
-S_P, S_TMP, S_PE, S_PI, S_FON, S_FOFF, S_LON, S_LOFF, S_S1, S_S2, S_DSN = range(11)
+# P (Eq. 1), the horizontal W_e / W_i passes, lateral scratch, F_on, F_off,
+# W_l * D'_on, W_l * D'_off, the two S maps (Eq. 8), the DSN map (Eq. 9).
+S_P, S_HE, S_HI, S_TMP, S_FON, S_FOFF, S_LON, S_LOFF, S_S1, S_S2, S_DSN = range(11)
 N_SCRATCH = 11
 
 ONE_BELOW = math.nextafter(1.0, 0.0)
@@ -104,65 +106,83 @@ def _flush(v):
 
 @kernel
 def _row_conv(pad, out, y, k):
-    """out[y] = k * pad, pad being a row zero-padded by len(k) // 2 each side."""
+    """out[y] = k * pad, pad being a row zero-padded by r = len(k) // 2 each side.
+
+    k is symmetric, so mirrored taps share one multiply.
+    """
     w = out.shape[1]
-    w0 = k[0]
+    r = max(k.shape[0] // 2, 0)
+    kr = k[r]
     for x in range(w):
-        out[y, x] = w0 * pad[x]
-    for t in range(1, k.shape[0]):
+        out[y, x] = kr * pad[x + r]
+    for t in range(r):
         wt = k[t]
+        far = max(2 * r - t, 0)
         for x in range(w):
-            out[y, x] += wt * pad[x + t]
+            out[y, x] += wt * (pad[x + t] + pad[x + far])
 
 
 @kernel
-def _retina_rows(frame, lum, ret, a, primed, ke, ki, pad_e, pad_i, tmp_e, tmp_i):
-    """Eq. 1 per row, then the horizontal half of Eq. 2 for W_e and W_i.
-
-    ret holds P(t-1) .. P(t-N_i); a robot's first frame gives P = 0.
-    """
+def _retina(frame, lum, ret, a, primed, out):
+    """Eq. 1; ret holds P(t-1) .. P(t-N_i). A robot's first frame gives P = 0."""
     h, w = frame.shape
     n_i = ret.shape[0]
-    re, ri = max(ke.shape[0] // 2, 0), max(ki.shape[0] // 2, 0)
     for y in range(h):
         if not primed:
             for x in range(w):
                 lum[y, x] = frame[y, x]
         for x in range(w):
             now = np.float32(frame[y, x])
-            pad_e[re + x] = now - lum[y, x]
+            out[y, x] = now - lum[y, x]
             lum[y, x] = now
         for i in range(n_i):
             ai = a[i]
             for x in range(w):
-                pad_e[re + x] += ai * ret[i, y, x]
+                out[y, x] += ai * ret[i, y, x]
         for x in range(w):
-            pad_e[re + x] = _flush(pad_e[re + x])
+            out[y, x] = _flush(out[y, x])
         for i in range(n_i - 1, 0, -1):
             for x in range(w):
                 ret[i, y, x] = ret[i - 1, y, x]
+        if n_i > 0:
+            for x in range(w):
+                ret[0, y, x] = out[y, x]
+
+
+@kernel
+def _horizontal(src, ke, ki, pad_e, pad_i, tmp_e, tmp_i):
+    """The horizontal half of Eq. 2 for W_e and W_i (zero padding)."""
+    h, w = src.shape
+    re, ri = max(ke.shape[0] // 2, 0), max(ki.shape[0] // 2, 0)
+    for y in range(h):
         for x in range(w):
-            p = pad_e[re + x]
-            pad_i[ri + x] = p
-            if n_i > 0:
-                ret[0, y, x] = p
+            pad_e[re + x] = src[y, x]
+        for x in range(w):
+            pad_i[ri + x] = src[y, x]
         _row_conv(pad_e, tmp_e, y, ke)
         _row_conv(pad_i, tmp_i, y, ki)
 
 
 @kernel
 def _col_conv(src, y, k, out):
-    """out = sum_t k[t] src[y + t - r] (zero outside the image)."""
+    """out = sum_t k[t] src[y + t - r] (zero outside the image); k symmetric."""
     h, w = src.shape
     r = k.shape[0] // 2
+    kr = k[r]
     for x in range(w):
-        out[x] = 0.0
-    for t in range(k.shape[0]):
-        yy = y + t - r
-        if 0 <= yy < h:
-            wt = k[t]
+        out[x] = kr * src[y, x]
+    for t in range(r):
+        wt = k[t]
+        above, below = y - r + t, y + r - t
+        if above >= 0 and below < h:
             for x in range(w):
-                out[x] += wt * src[yy, x]
+                out[x] += wt * (src[above, x] + src[below, x])
+        elif above >= 0:
+            for x in range(w):
+                out[x] += wt * src[above, x]
+        elif below < h:
+            for x in range(w):
+                out[x] += wt * src[below, x]
 
 
 @kernel
@@ -175,7 +195,7 @@ def _lamina_rows(sc, ke, ki, w_inh, adapt, a_rise, a_decay, pe, pi):
     """
     h, w = sc.shape[1], sc.shape[2]
     zero = np.float32(0.0)
-    tmp_e, tmp_i = sc[S_TMP], sc[S_P]
+    tmp_e, tmp_i = sc[S_HE], sc[S_HI]
     for y in range(h):
         _col_conv(tmp_e, y, ke, pe)
         _col_conv(tmp_i, y, ki, pi)
@@ -229,8 +249,10 @@ def _dsn_map(sc, d_on, d_off, offsets):
             for x in range(w - i):
                 acc[y, x] += (d_on[y, x] * f_on[y, x + i] - d_on[y, x + i] * f_on[y, x]
                               + d_off[y, x] * f_off[y, x + i] - d_off[y, x + i] * f_off[y, x])
+        row = np.float32(0.0)
         for x in range(w):
-            total += acc[y, x]
+            row += acc[y, x]
+        total += row
     return total
 
 
@@ -248,6 +270,9 @@ def _lgmd_rows(sc, delay, w1, w2, c, g_delay):
     sum1 = 0.0
     sum2 = 0.0
     for y in range(h):
+        # float32 row sums (vectorised), float64 across rows
+        row1 = np.float32(0.0)
+        row2 = np.float32(0.0)
         for x in range(w):
             f_on = sc[S_FON, y, x]
             f_off = sc[S_FOFF, y, x]
@@ -257,10 +282,12 @@ def _lgmd_rows(sc, delay, w1, w2, c, g_delay):
             s2 = t2on * s_on + t2off * s_off + t2x * s_on * s_off
             sc[S_S1, y, x] = s1
             sc[S_S2, y, x] = s2
-            sum1 += s1
-            sum2 += s2
+            row1 += s1
+            row2 += s2
             delay[0, y, x] = _flush(delay[0, y, x] + g_delay * (f_on - delay[0, y, x]))
             delay[1, y, x] = _flush(delay[1, y, x] + g_delay * (f_off - delay[1, y, x]))
+        sum1 += row1
+        sum2 += row2
     return sum1, sum2
 
 
@@ -342,13 +369,12 @@ def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, tu
     pe = np.zeros(w, np.float32)
     pi = np.zeros(w, np.float32)
     for r in range(n):
-        # S_TMP / S_P hold the horizontally filtered W_e / W_i passes
-        _retina_rows(frames[r], lum[r], ret[r], a, primed[r], ke, ki, pad_e, pad_i,
-                     sc[S_TMP], sc[S_P])
+        _retina(frames[r], lum[r], ret[r], a, primed[r], sc[S_P])
+        _horizontal(sc[S_P], ke, ki, pad_e, pad_i, sc[S_HE], sc[S_HI])
         primed[r] = True
         _lamina_rows(sc, ke, ki, w_inh, adapt[r], a_rise, a_decay, pe, pi)
-        _lateral(delay[r, 0], sc[S_LON], sc[S_PE], pad_l)
-        _lateral(delay[r, 1], sc[S_LOFF], sc[S_PE], pad_l)
+        _lateral(delay[r, 0], sc[S_LON], sc[S_TMP], pad_l)
+        _lateral(delay[r, 1], sc[S_LOFF], sc[S_TMP], pad_l)
         sum_dsn = _dsn_map(sc, delay[r, 0], delay[r, 1], offsets)
         sum1, sum2 = _lgmd_rows(sc, delay[r], np.float32(c[C_W1]), np.float32(c[C_W2]),
                                 c32, g_delay)
