@@ -1,0 +1,74 @@
+"""The arena: pymunk world of Colias robots, their behaviours, and the
+ground-truth events of the paper's arena tests (Table II).
+
+Never imports ``neural``, ``render``, ``runs`` or ``rerun``: the vision
+system's outputs come in as plain arrays (pattern codes mirror its enum).
+
+A closed-loop frame, as ``runs`` composes it::
+
+    pattern, collision, turning = ...   # vision on world.poses()
+    left, right = ctrl.step(pattern, collision, turning, world.stuck())
+    world.set_wheels(left, right)
+    world.step()
+    events = rec.update(world, ctrl)
+"""
+
+from .behaviour import (
+    AVOIDING,
+    IRRELEVANT,
+    LOOMING,
+    PATTERN_NAMES,
+    RECESSION,
+    STATE_NAMES,
+    TRACKING,
+    TRANSLATION_LEFT,
+    TRANSLATION_RIGHT,
+    WANDERING,
+    Behaviour,
+    BehaviourParams,
+)
+from .drive import motor_powers, powers_to_wheel_speeds, twist_to_wheels, wheels_to_twist
+from .events import (
+    COUNT_KEYS,
+    Event,
+    EventRecorder,
+    EventRules,
+    classify_avoidance,
+    classify_contact,
+    robots_in_view,
+    success_rates,
+    wall_travel,
+)
+from .world import ArenaConfig, ContactEpisode, World, arena_walls
+
+__all__ = [
+    "ArenaConfig",
+    "ContactEpisode",
+    "World",
+    "arena_walls",
+    "motor_powers",
+    "powers_to_wheel_speeds",
+    "wheels_to_twist",
+    "twist_to_wheels",
+    "IRRELEVANT",
+    "RECESSION",
+    "LOOMING",
+    "TRANSLATION_RIGHT",
+    "TRANSLATION_LEFT",
+    "PATTERN_NAMES",
+    "WANDERING",
+    "TRACKING",
+    "AVOIDING",
+    "STATE_NAMES",
+    "BehaviourParams",
+    "Behaviour",
+    "COUNT_KEYS",
+    "Event",
+    "EventRules",
+    "EventRecorder",
+    "classify_avoidance",
+    "classify_contact",
+    "robots_in_view",
+    "wall_travel",
+    "success_rates",
+]
