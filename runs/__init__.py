@@ -1,1 +1,3 @@
-"""placeholder"""
+"""Composition of neural, render and arena: trials, experiments, CLI, benchmarks."""
+
+__all__: list[str] = []

@@ -14,7 +14,21 @@ import time
 
 import numpy as np
 
-__all__ = ["bench_neural", "best_rate", "load_reference", "main_neural"]
+__all__ = [
+    "bench_all",
+    "bench_loop",
+    "bench_neural",
+    "bench_render_sizes",
+    "best_rate",
+    "format_all",
+    "load_reference",
+    "main_neural",
+    "peak_memory_mb",
+]
+
+COUNTS = (1, 4, 7, 16, 64)
+SIZES = ((99, 72), (198, 144), (396, 288))
+LOOP_PARTS = ("render", "see", "control", "physics", "count")
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 
@@ -110,3 +124,151 @@ def main_neural(seconds=1.0) -> dict:
     result = bench_neural(seconds=seconds)
     print(format_neural(result), flush=True)
     return result
+
+
+def bench_render_sizes(counts=COUNTS, sizes=((99, 72),), seconds=1.0) -> list[dict]:
+    """Robot-frames/s of the raycaster for each robot count and image size."""
+    import render
+    from runs.bench_render import arena_scene
+
+    rows = []
+    for width, height in sizes:
+        cam = render.Camera(width=width, height=height)
+        for n in counts:
+            poses, discs, walls = arena_scene(n)
+            own = np.arange(n)
+            rate = best_rate(lambda: render.render_views(cam, poses, discs, walls, own), n, seconds)
+            rows.append({"n": n, "width": width, "height": height, "robot_frames_per_s": rate})
+    return rows
+
+
+def _timed_frame(trial, totals):
+    """One closed-loop frame, its parts (Trial.PARTS) timed one by one."""
+    clock = time.perf_counter
+    start = last = clock()
+    for part in trial.PARTS:
+        getattr(trial, part)()
+        now = clock()
+        totals[part] += now - last
+        last = now
+    return last - start
+
+
+def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
+    """The whole closed loop per robot count: throughput, real-time factor, per-frame split.
+
+    Two passes over the same number of frames: one untimed-inside (Trial.step,
+    the loop as trials run it) for the throughput, one with every part timed
+    for the split; 'glue' is the instrumented frame minus its parts.
+    """
+    from runs.trial import Trial, TrialConfig
+
+    rows = []
+    for n in counts:
+        config = TrialConfig(robots=n, speed_cm_s=speed_cm_s, seed=1, minutes=600.0)
+        trial = Trial(config)
+        for _ in range(30):  # compile / load caches, leave the start-up transient
+            trial.step()
+        t0 = time.perf_counter()
+        for _ in range(frames):
+            trial.step()
+        loop = (time.perf_counter() - t0) / frames
+        totals = dict.fromkeys(LOOP_PARTS, 0.0)
+        timed = sum(_timed_frame(trial, totals) for _ in range(frames)) / frames
+        split = {part: 1e6 * totals[part] / frames for part in LOOP_PARTS}
+        split["glue"] = max(0.0, 1e6 * timed - sum(split.values()))
+        rows.append({
+            "n": n,
+            "frame_us": 1e6 * loop,
+            "robot_frames_per_s": n / loop,
+            "real_time_factor": (1.0 / config.fps) / loop,
+            "hour_seconds": 108_000 * loop,
+            "split_us": split,
+            "glue_fraction": split["glue"] / (1e6 * timed),
+        })
+    return rows
+
+
+def peak_memory_mb(robots=7, minutes=1.0) -> float:
+    """Peak resident memory of a fresh worker process running one trial."""
+    import subprocess
+    import sys
+
+    code = ("import resource; from runs.trial import TrialConfig, run_trial; "
+            f"run_trial(TrialConfig(robots={robots}, minutes={minutes}, seed=1)); "
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return int(out.stdout.split()[-1]) / 1024.0
+
+
+def bench_all(seconds=1.0, frames=600, plot=None) -> dict:
+    result = bench_neural(counts=COUNTS, seconds=seconds)
+    result["neural_sizes"] = [
+        row for (w, h) in SIZES[1:]
+        for row in bench_neural(counts=(4,), height=h, width=w, seconds=seconds,
+                                reference=False)["neural"]]
+    result["render"] = bench_render_sizes(COUNTS, SIZES[:1], seconds)
+    result["render_sizes"] = bench_render_sizes((4,), SIZES[1:], seconds)
+    result["loop"] = bench_loop(COUNTS, frames)
+    result["peak_memory_mb"] = {"robots_7_trial": peak_memory_mb()}
+    if plot:
+        plot_bench(result, plot)
+        result["plot"] = str(plot)
+    return result
+
+
+def format_all(result) -> str:
+    lines = [format_neural(result), "", "neural kernel by image size (4 robots)"]
+    for row in result["neural_sizes"]:
+        lines.append(f"  {row['width']:>4}x{row['height']:<4} {row['robot_frames_per_s']:>12,.0f}"
+                     " robot-frames/s")
+    lines += ["", "renderer (one core), robot-frames per second"]
+    for row in result["render"] + result["render_sizes"]:
+        lines.append(f"  {row['n']:>3} robots {row['width']:>4}x{row['height']:<4} "
+                     f"{row['robot_frames_per_s']:>12,.0f}")
+    lines += ["", "whole closed loop (one core)",
+              f"{'robots':>7} {'us/frame':>9} {'robot-frames/s':>15} {'x real time':>12} "
+              f"{'1 h takes':>10} | split us/frame: " + " ".join(f"{p:>8}" for p in
+                                                              (*LOOP_PARTS, "glue"))]
+    for row in result["loop"]:
+        split = row["split_us"]
+        lines.append(f"{row['n']:>7} {row['frame_us']:>9.0f} {row['robot_frames_per_s']:>15,.0f} "
+                     f"{row['real_time_factor']:>12.1f} {row['hour_seconds']:>9.1f}s | "
+                     f"{'':15}" + " ".join(f"{split[p]:>8.1f}" for p in (*LOOP_PARTS, "glue"))
+                     + f"   glue {100 * row['glue_fraction']:.0f}%")
+    lines.append("")
+    lines.append(f"peak memory of one worker (7-robot trial): "
+                 f"{result['peak_memory_mb']['robots_7_trial']:.0f} MB")
+    return "\n".join(lines)
+
+
+def plot_bench(result, path) -> None:
+    """Robot-frames/s against robots and against image size."""
+    import matplotlib.pyplot as plt
+
+    from runs.plots import figure
+
+    fig, (a, b) = figure(1, 2, figsize=(11, 4))
+    for key, label in (("neural", "neural kernel"), ("render", "renderer"), ("loop", "whole loop")):
+        rows = result[key]
+        a.plot([r["n"] for r in rows], [r["robot_frames_per_s"] for r in rows], "o-", label=label)
+    a.set_xscale("log", base=2)
+    a.set_yscale("log")
+    a.set_xlabel("robots")
+    a.set_ylabel("robot-frames per second (one core)")
+    a.legend()
+    a.grid(alpha=0.3)
+    for key, base, label in (("neural_sizes", "neural", "neural kernel"),
+                             ("render_sizes", "render", "renderer")):
+        rows = [r for r in result[base] if r["n"] == 4] + result[key]
+        pixels = [r["width"] * r["height"] for r in rows]
+        b.plot(pixels, [r["robot_frames_per_s"] for r in rows], "o-", label=label)
+    b.set_xscale("log")
+    b.set_yscale("log")
+    b.set_xlabel("pixels per image (99x72 .. 396x288), 4 robots")
+    b.set_ylabel("robot-frames per second")
+    b.legend()
+    b.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

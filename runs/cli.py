@@ -62,6 +62,110 @@ def _cmd_demo(args) -> int:
     return 0
 
 
+TRIAL_OPTIONS = {  # CLI destination -> TrialConfig field
+    "model": "model", "robots": "robots", "speed": "speed_cm_s", "minutes": "minutes",
+    "seed": "seed", "texture": "texture",
+}
+
+
+def _settings(args, allowed_extra=()) -> tuple[dict, dict]:
+    """Merge defaults < TOML file < explicit flags; returns (trial fields, command options)."""
+    from runs.settings import load_toml
+
+    file = {}
+    if args.config:
+        allowed = set(TRIAL_OPTIONS.values()) | set(TRIAL_OPTIONS) | set(allowed_extra)
+        file = load_toml(args.config, allowed)
+    trial = dict(file.get("trial", {}))
+    options = {}
+    for key, value in file.items():
+        if key in ("trial", "vision"):
+            continue
+        if key in TRIAL_OPTIONS.values():
+            trial[key] = value
+        elif key in TRIAL_OPTIONS:
+            trial[TRIAL_OPTIONS[key]] = value
+        else:
+            options[key] = value
+    for dest, field in TRIAL_OPTIONS.items():
+        value = getattr(args, dest, None)
+        if value is not None:
+            trial[field] = value
+    for dest in allowed_extra:
+        value = getattr(args, dest, None)
+        if value is not None:
+            options[dest] = value
+    if file.get("vision"):
+        trial["vision"] = file["vision"]
+    return trial, options
+
+
+def _cmd_arena(args) -> int:
+    from runs.arena_run import run_arena
+    from runs.settings import trial_config
+
+    fields, _ = _settings(args)
+    config = trial_config(**fields)
+    summary = run_arena(config, args.out, frames=not args.no_frames)
+    _print_summary(summary)
+    print(f"wrote {args.out}/summary.json and {args.out}/events.csv"
+          + ("" if args.no_frames else f" and {args.out}/frames.parquet"))
+    return 0
+
+
+def _print_summary(summary) -> None:
+    def pct(x):
+        return "n/a" if x is None else f"{100 * x:.1f}%"
+
+    counts = ", ".join(f"{k} {v}" for k, v in summary["counts"].items())
+    print(f"{summary['model']}, {summary['robots']} robots at {summary['speed_cm_s']:g} cm/s, "
+          f"{summary['minutes']:g} min ({summary['frames']} frames) in "
+          f"{summary['wall_seconds']:.1f} s")
+    print(f"counts: {counts}")
+    print(f"SR1 = AP/(AP+CwP) = {pct(summary['sr1'])}, "
+          f"SR2 = ALR/(ALR+ATR+CwR) = {pct(summary['sr2'])}")
+
+
+def _cmd_table(args) -> int:
+    import dataclasses
+    import time
+
+    from runs.settings import trial_config
+    from runs.table import MODELS, ROBOTS, SPEEDS, run_table
+
+    fields, options = _settings(args, ("seeds", "workers", "scheduler", "models",
+                                       "robot_counts", "speeds"))
+    base = trial_config(**{k: v for k, v in fields.items()
+                           if k not in ("model", "robots", "speed_cm_s", "seed")})
+    minutes = fields.get("minutes", base.minutes)
+    seeds = options.get("seeds", 1)
+    models = tuple(options.get("models", MODELS))
+    for model in models:
+        trial_config(**{**dataclasses.asdict(base), "vision": dict(base.vision), "model": model})
+    if not isinstance(seeds, int) or seeds < 1:
+        raise UserError(f"seeds must be an int >= 1, got {seeds!r}")
+    t0 = time.perf_counter()
+    rows, files = run_table(args.out, minutes=minutes, seeds=seeds,
+                            workers=options.get("workers"), scheduler=options.get("scheduler"),
+                            resume=args.resume, base=base, models=models,
+                            robots=tuple(options.get("robot_counts", ROBOTS)),
+                            speeds=tuple(options.get("speeds", SPEEDS)))
+    print(pathlib.Path(files["md"]).read_text())
+    print(f"{len(rows)} rows in {time.perf_counter() - t0:.1f} s; "
+          f"wrote {files['md']}, {files['csv']} and {files['png']}")
+    return 0
+
+
+def _trial_arguments(parser, minutes_default_help):
+    parser.add_argument("--model", help="lgmds+dsns (default), lgmd1+lgmd2 or lgmd2")
+    parser.add_argument("--robots", type=int, help="number of robots (default 4)")
+    parser.add_argument("--speed", type=float, help="initial speed v_i in cm/s (default 6)")
+    parser.add_argument("--minutes", type=float, help=minutes_default_help)
+    parser.add_argument("--seed", type=int, help="random seed (default 0)")
+    parser.add_argument("--texture", help="wall texture: stripes (default), checkers, random")
+    parser.add_argument("--config", help="a TOML file with the same settings")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="synvis",
@@ -80,6 +184,31 @@ def _parser() -> argparse.ArgumentParser:
                        help="keep the video's size instead of resizing to 99 x 72")
     video.add_argument("--model", default="lgmds+dsns", help="model variant")
     video.set_defaults(run=_cmd_video)
+
+    arena_cmd = sub.add_parser("arena", help="one closed-loop arena trial")
+    _trial_arguments(arena_cmd, "simulated minutes (default 1)")
+    arena_cmd.add_argument("--out", required=True, help="output folder")
+    arena_cmd.add_argument("--no-frames", action="store_true",
+                           help="skip the per-frame records (frames.parquet)")
+    arena_cmd.set_defaults(run=_cmd_arena)
+
+    table = sub.add_parser("table", help="the paper's Table II over many trials")
+    table.add_argument("--minutes", type=float, help="simulated minutes per trial (default 1)")
+    table.add_argument("--seeds", type=int, help="seeds per setting (default 1); rates pool them")
+    table.add_argument("--out", required=True, help="output folder")
+    table.add_argument("--workers", type=int, help="local worker processes (default: every core)")
+    table.add_argument("--scheduler", help="a Dask scheduler address (tcp://host:port)")
+    table.add_argument("--resume", action="store_true", help="skip trials already in --out")
+    table.add_argument("--models", nargs="+", help="model variants (default: all three)")
+    table.add_argument("--robot-counts", dest="robot_counts", type=int, nargs="+",
+                       help="robot counts (default: 4 7)")
+    table.add_argument("--speeds", type=float, nargs="+", help="speeds in cm/s (default: 6 10)")
+    table.add_argument("--config", help="a TOML file with the same settings")
+    table.set_defaults(run=_cmd_table, texture=None)
+
+    from runs import openloop
+
+    openloop.register(sub)
 
     bench = sub.add_parser("bench", help="throughput of the kernels")
     bench.add_argument("what", nargs="?", default="all", choices=("all", "neural", "render"))

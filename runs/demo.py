@@ -4,24 +4,27 @@ from __future__ import annotations
 
 import pathlib
 
-import numpy as np
+from runs.arena_run import run_arena
+from runs.trial import TrialConfig
 
-from runs.synthetic import make_clip
-from runs.video import run_video, write_gray_video
+__all__ = ["DEMO", "run_demo"]
 
-__all__ = ["run_demo"]
+#: A short 4-robot closed-loop trial of the paper's system.
+DEMO = TrialConfig(model="lgmds+dsns", robots=4, speed_cm_s=10.0, minutes=2.0, seed=1)
 
 
 def run_demo(out="out/demo") -> dict:
-    """Generate a clip of the four motion patterns, then run the neurons on it."""
     out = pathlib.Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    clip = np.concatenate([make_clip(name, 20.0, noise=1.5, seed=k)
-                           for k, name in enumerate(("looming", "recession", "right", "left"))])
-    video = out / "stimulus.avi"
-    write_gray_video(video, clip)
-    info = run_video(video, out)
-    print(f"demo: {info['frames']} frames of looming, recession, rightward and leftward motion")
-    print(f"spikes per neuron: {info['spikes']}; confirmed collisions: {info['collisions']}")
-    print(f"wrote {video}, {info['csv']} and {info['png']}")
-    return info
+    summary = run_arena(DEMO, out)
+    counts = ", ".join(f"{k} {v}" for k, v in summary["counts"].items())
+
+    def pct(x):
+        return "n/a" if x is None else f"{100 * x:.1f}%"
+
+    print(f"demo: {DEMO.robots} Colias robots, {DEMO.model}, {DEMO.speed_cm_s:g} cm/s, "
+          f"{DEMO.minutes:g} simulated minutes ({summary['frames']} frames) "
+          f"in {summary['wall_seconds']:.1f} s")
+    print(f"counts: {counts}")
+    print(f"SR1 = AP/(AP+CwP) = {pct(summary['sr1'])}, SR2 = ALR/(ALR+ATR+CwR) = {pct(summary['sr2'])}")
+    print(f"wrote {out / 'summary.json'}, {out / 'events.csv'} and {out / 'frames.parquet'}")
+    return summary

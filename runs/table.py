@@ -1,0 +1,189 @@
+"""The paper's Table II: success rates of the three models in the arena.
+
+Trials: every model x robot count x speed x seed. Rates pool the counts of
+all seeds (and robots) of a row: SR1 = AP / (AP + CwP),
+SR2 = ALR / (ALR + ATR + CwR), each with a 95 % Wilson score interval.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import math
+import pathlib
+
+from runs.parallel import run_trials
+from runs.trial import TrialConfig
+
+__all__ = ["PAPER_SR", "table_configs", "table_rows", "wilson", "write_table"]
+
+MODELS = ("lgmd2", "lgmd1+lgmd2", "lgmds+dsns")
+ROBOTS = (4, 7)
+SPEEDS = (6.0, 10.0)
+
+#: Table II of the paper: (model, robots) -> (SR1, SR2), speeds pooled.
+PAPER_SR = {
+    ("lgmd2", 4): (0.967, 0.800), ("lgmd1+lgmd2", 4): (0.881, 0.739),
+    ("lgmds+dsns", 4): (0.903, 0.873),
+    ("lgmd2", 7): (0.950, 0.752), ("lgmd1+lgmd2", 7): (0.817, 0.678),
+    ("lgmds+dsns", 7): (0.834, 0.906),
+}
+MODEL_TITLES = {"lgmd2": "LGMD2", "lgmd1+lgmd2": "LGMD1 & LGMD2", "lgmds+dsns": "LGMDs & DSNs"}
+
+
+def wilson(successes: int, total: int, z: float = 1.959964) -> tuple[float, float]:
+    """95 % Wilson score interval of a binomial proportion; (nan, nan) for no trials."""
+    if total == 0:
+        return math.nan, math.nan
+    p = successes / total
+    denom = 1 + z * z / total
+    centre = (p + z * z / (2 * total)) / denom
+    half = z * math.sqrt(p * (1 - p) / total + z * z / (4 * total * total)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def table_configs(minutes=60.0, seeds=1, models=MODELS, robots=ROBOTS, speeds=SPEEDS,
+                  base: TrialConfig | None = None) -> list[TrialConfig]:
+    import dataclasses
+
+    base = base or TrialConfig()
+    return [dataclasses.replace(base, model=m, robots=r, speed_cm_s=float(v), minutes=minutes,
+                                seed=s)
+            for m, r, v, s in itertools.product(models, robots, speeds, range(1, seeds + 1))]
+
+
+def _rate(num, den):
+    return num / den if den else math.nan
+
+
+def table_rows(summaries) -> list[dict]:
+    """One row per (model, robots, speed): pooled counts, rates and intervals."""
+    groups: dict[tuple, list] = {}
+    for s in summaries:
+        groups.setdefault((s["model"], s["robots"], s["speed_cm_s"]), []).append(s)
+    rows = []
+    for (model, robots, speed), group in groups.items():
+        counts: dict[str, int] = {}
+        for s in group:
+            for key, value in s["counts"].items():
+                counts[key] = counts.get(key, 0) + value
+        ap, cwp = counts["AP"], counts["CwP"]
+        alr, atr, cwr = counts["ALR"], counts["ATR"], counts["CwR"]
+        lo1, hi1 = wilson(ap, ap + cwp)
+        lo2, hi2 = wilson(alr, alr + atr + cwr)
+        rows.append({
+            "model": model, "robots": robots, "speed_cm_s": speed, "seeds": len(group),
+            "minutes": sum(s["minutes"] for s in group), **counts,
+            "sr1": _rate(ap, ap + cwp), "sr1_low": lo1, "sr1_high": hi1,
+            "sr2": _rate(alr, alr + atr + cwr), "sr2_low": lo2, "sr2_high": hi2,
+            "wall_seconds": sum(s["wall_seconds"] for s in group),
+        })
+    return rows
+
+
+def _pct(x):
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:.1f}%"
+
+
+def _ci(row, key):
+    return f"{_pct(row[key])} [{_pct(row[key + '_low'])}, {_pct(row[key + '_high'])}]"
+
+
+def _markdown(rows) -> str:
+    lines = ["# Success rates of looming recognition in arena tests (Table II)", "",
+             "Events: colliding with robots / peripheries (CwR / CwP); avoiding looming /",
+             "translating robots (ALR / ATR) or peripheries (AP).",
+             "SR1 = AP / (AP + CwP), SR2 = ALR / (ALR + ATR + CwR); 95 % Wilson intervals.", ""]
+    speeds = sorted({r["speed_cm_s"] for r in rows})
+    for robots in sorted({r["robots"] for r in rows}):
+        lines.append(f"## Neural systems ({robots}-robot scenes)")
+        lines.append("")
+        head = ["Neural system"]
+        for v in speeds:
+            head += [f"SR1 {v:g} cm/s", f"SR2 {v:g} cm/s"]
+        head += ["paper SR1", "paper SR2"]
+        lines.append("| " + " | ".join(head) + " |")
+        lines.append("|" + "---|" * len(head))
+        for model in MODELS:
+            cells = [MODEL_TITLES[model]]
+            found = False
+            for v in speeds:
+                match = [r for r in rows if (r["model"], r["robots"], r["speed_cm_s"]) == (model, robots, v)]
+                if match:
+                    found = True
+                    cells += [_ci(match[0], "sr1"), _ci(match[0], "sr2")]
+                else:
+                    cells += ["-", "-"]
+            if not found:
+                continue
+            paper = PAPER_SR.get((model, robots), (math.nan, math.nan))
+            cells += [_pct(paper[0]), _pct(paper[1])]
+            lines.append("| " + " | ".join(cells) + " |")
+        lines.append("")
+    keys = ["CwR", "CwP", "ALR", "ATR", "AP", "AN", "HwR", "HwP", "reflex"]
+    lines += ["## Every count", "",
+              "| model | robots | speed (cm/s) | minutes | " + " | ".join(keys) + " |",
+              "|" + "---|" * (4 + len(keys))]
+    for r in rows:
+        lines.append(f"| {r['model']} | {r['robots']} | {r['speed_cm_s']:g} | {r['minutes']:g} | "
+                     + " | ".join(str(r.get(k, 0)) for k in keys) + " |")
+    lines += ["", "AN: avoidance with no cause in view; HwR / HwP: hit by a robot or pushed into",
+              "a wall from outside the view; reflex: stuck-reflex turns (not vision avoidances).", ""]
+    return "\n".join(lines)
+
+
+def _plot(rows, path) -> None:
+    import numpy as np
+
+    from runs.plots import figure
+
+    fig, axes = figure(1, 2, figsize=(11, 4.2), sharey=True)
+    labels = [f"{MODEL_TITLES[r['model']]}\n{r['robots']}R {r['speed_cm_s']:g}cm/s" for r in rows]
+    x = np.arange(len(rows))
+    for ax, key in zip(axes, ("sr1", "sr2")):
+        values = np.array([r[key] for r in rows], float)
+        low = values - np.array([r[key + "_low"] for r in rows], float)
+        high = np.array([r[key + "_high"] for r in rows], float) - values
+        colors = ["tab:gray" if r["model"] == "lgmd2" else "tab:orange"
+                  if r["model"] == "lgmd1+lgmd2" else "tab:blue" for r in rows]
+        errors = np.clip(np.nan_to_num([low, high]), 0.0, None)  # rounding can dip below 0
+        ax.bar(x, np.nan_to_num(values), color=colors, yerr=errors, capsize=3)
+        ax.set_xticks(x, labels, rotation=60, ha="right", fontsize=7)
+        ax.set_ylim(0, 1.05)
+        ax.set_title(key.upper())
+    axes[0].set_ylabel("success rate (95 % Wilson interval)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+CSV_COUNTS = ("CwR", "CwP", "ALR", "ATR", "AP", "AN", "HwR", "HwP", "reflex")
+CSV_COLUMNS = ("model", "robots", "speed_cm_s", "seeds", "minutes", *CSV_COUNTS,
+               "sr1", "sr1_low", "sr1_high", "sr2", "sr2_low", "sr2_high", "wall_seconds")
+
+
+def write_table(rows, out_dir) -> dict:
+    out_dir = pathlib.Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    order = {m: i for i, m in enumerate(MODELS)}
+    rows = sorted(rows, key=lambda r: (r["robots"], order.get(r["model"], 99), r["speed_cm_s"]))
+    with open(out_dir / "table.csv", "w", newline="") as handle:
+        out = csv.DictWriter(handle, fieldnames=CSV_COLUMNS, extrasaction="ignore")
+        out.writeheader()
+        for r in rows:
+            out.writerow({k: (f"{r[k]:.6f}" if isinstance(r.get(k), float) else r.get(k, 0))
+                          for k in CSV_COLUMNS})
+    (out_dir / "table.md").write_text(_markdown(rows))
+    _plot(rows, out_dir / "table.png")
+    return {"csv": str(out_dir / "table.csv"), "md": str(out_dir / "table.md"),
+            "png": str(out_dir / "table.png")}
+
+
+def run_table(out_dir, minutes=60.0, seeds=1, workers=None, scheduler=None, resume=False,
+              base=None, **grid) -> tuple[list[dict], dict]:
+    configs = table_configs(minutes, seeds, base=base, **grid)
+    summaries = run_trials(configs, out_dir, workers=workers, scheduler=scheduler, resume=resume)
+    rows = table_rows(summaries)
+    return rows, write_table(rows, out_dir)

@@ -1,0 +1,100 @@
+"""Closed-loop trials and ``synvis arena`` / ``synvis demo`` end to end."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from runs.cli import main
+from runs.trial import TrialConfig, run_trial
+
+SHORT = dict(minutes=0.1, robots=4, speed_cm_s=10.0, seed=3)
+
+
+def test_same_config_same_trial_bit_for_bit():
+    a = run_trial(TrialConfig(**SHORT), records=True)
+    b = run_trial(TrialConfig(**SHORT), records=True)
+    assert a.counts == b.counts and a.events == b.events
+    for key in a.records:
+        np.testing.assert_array_equal(a.records[key], b.records[key])
+    c = run_trial(TrialConfig(**{**SHORT, "seed": 4}), records=True)
+    assert not np.array_equal(a.records["poses"], c.records["poses"])
+
+
+def test_records_and_counts_are_consistent():
+    result = run_trial(TrialConfig(**SHORT), records=True)
+    frames, n = result.frames, SHORT["robots"]
+    assert result.records["potentials"].shape == (frames, n, 4)
+    assert result.records["poses"].shape == (frames, n, 3)
+    assert sum(result.counts.values()) == len(result.events)
+    x, y = result.records["poses"][..., 0], result.records["poses"][..., 1]
+    assert x.min() > 0 and x.max() < 0.70 and y.min() > 0 and y.max() < 0.55
+
+
+def test_arena_command_writes_summary_and_events(tmp_path, capsys):
+    out = tmp_path / "a"
+    assert main(["arena", "--model", "lgmd2", "--robots", "3", "--speed", "6", "--minutes",
+                 "0.1", "--seed", "2", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    for key in ("model", "robots", "speed_cm_s", "minutes", "seed", "frames", "wall_seconds",
+                "counts", "sr1", "sr2"):
+        assert key in summary
+    assert summary["model"] == "lgmd2" and summary["robots"] == 3 and summary["frames"] == 180
+    assert {"AP", "CwP", "ALR", "ATR", "CwR"} <= set(summary["counts"])
+    rows = list(csv.DictReader(open(out / "events.csv")))
+    assert list(rows[0]) if rows else True
+    with open(out / "events.csv") as handle:
+        assert next(csv.reader(handle))[:4] == ["frame", "robot", "event", "cause"]
+    assert len(rows) == sum(summary["counts"].values())
+    import pyarrow.parquet as pq
+
+    frames = pq.read_table(out / "frames.parquet")
+    assert frames.num_rows == 180 * 3
+    assert "SR1" in capsys.readouterr().out
+
+
+def test_arena_config_file(tmp_path):
+    config = tmp_path / "c.toml"
+    config.write_text('robots = 2\nminutes = 0.05\n[trial]\ntexture = "checkers"\n'
+                      '[vision]\n"lgmd1.k_sig" = 0.5\n')
+    out = tmp_path / "o"
+    assert main(["arena", "--config", str(config), "--out", str(out), "--seed", "5"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["robots"] == 2 and summary["seed"] == 5
+    assert summary["config"]["texture"] == "checkers"
+    assert summary["config"]["vision"] == {"lgmd1.k_sig": 0.5}
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--model", "lgmd9"], "lgmd9"),
+    (["--robots", "0"], "robots"),
+    (["--speed", "-3"], "speed_cm_s"),
+    (["--texture", "plaid"], "plaid"),
+    (["--config", "/nonexistent/x.toml"], "x.toml"),
+])
+def test_arena_bad_input_is_one_line(tmp_path, capsys, argv, needle):
+    assert main(["arena", "--out", str(tmp_path / "o"), "--minutes", "0.01", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("synvis: error:") and "\n" not in err and needle in err
+    assert not (tmp_path / "o" / "summary.json").exists()
+
+
+def test_config_file_errors(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("robotz = 3\n")
+    assert main(["arena", "--config", str(bad), "--out", str(tmp_path)]) == 2
+    assert "robotz" in capsys.readouterr().err
+    bad.write_text('[vision]\n"lgmd1.nope" = 1\n')
+    assert main(["arena", "--config", str(bad), "--out", str(tmp_path)]) == 2
+    assert "lgmd1.nope" in capsys.readouterr().err
+    bad.write_text("robots = [\n")
+    assert main(["arena", "--config", str(bad), "--out", str(tmp_path)]) == 2
+    assert "bad.toml" in capsys.readouterr().err
+
+
+def test_demo_runs(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path / "d")]) == 0
+    out = capsys.readouterr().out
+    assert "SR1" in out and "SR2" in out
+    assert (tmp_path / "d" / "summary.json").is_file()
