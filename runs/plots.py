@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["figure", "plot_potentials"]
+__all__ = [
+    "figure",
+    "plot_angular",
+    "plot_potential_grid",
+    "plot_potentials",
+    "plot_spike_boxes",
+    "plot_spike_grid",
+]
 
 NEURON_COLORS = ("tab:red", "tab:purple", "tab:blue", "tab:green")
 
@@ -40,6 +47,130 @@ def plot_potentials(path, potentials, spikes, params, title="", fps=None) -> Non
         ax.set_ylabel(NEURONS[k])
     axes[-1].set_xlabel("time (s)")
     axes[0].set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+_POTENTIAL_LIMITS = ((0.45, 1.02), (0.45, 1.02), (-0.02, 1.02), (-1.02, 0.02))
+
+
+def _thresholds(params):
+    """Spiking thresholds on each neuron's potential axis (DSN-L's is negative)."""
+    return (params.lgmd1.threshold, params.lgmd2.threshold,
+            params.dsn.threshold, -params.dsn.threshold)
+
+
+def plot_potential_grid(path, courses, params, fps=None) -> None:
+    """Fig. 4 laid out as in the paper: one column a course, one row a neuron.
+
+    ``courses``: a list of (title, potentials (T, 4), spikes (T, 4)).
+    """
+    import matplotlib.pyplot as plt
+
+    from neural import NEURONS
+
+    fps = fps or params.fps
+    fig, axes = figure(4, len(courses), figsize=(3.2 * len(courses), 7), sharey="row",
+                       squeeze=False)
+    for j, (title, potentials, spikes) in enumerate(courses):
+        t = np.arange(len(potentials)) / fps
+        for k in range(4):
+            ax = axes[k, j]
+            ax.plot(t, potentials[:, k], color=NEURON_COLORS[k], lw=1.0)
+            ax.axhline(_thresholds(params)[k], ls="--", color="k", lw=0.8)
+            fired = spikes[:, k] > 0
+            ax.plot(t[fired], np.full(fired.sum(), _POTENTIAL_LIMITS[k][1] - 0.04), "|",
+                    color="k", ms=5)
+            ax.set_ylim(*_POTENTIAL_LIMITS[k])
+            if j == 0:
+                ax.set_ylabel(NEURONS[k])
+        axes[0, j].set_title(title, fontsize=9)
+        axes[-1, j].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _boxes(ax, counts, positions=None, width=0.6, colors=NEURON_COLORS) -> None:
+    """Box plot of each column of ``counts`` (repeats, neurons), one colour a neuron."""
+    counts = np.asarray(counts, dtype=float)
+    positions = np.arange(counts.shape[1]) if positions is None else positions
+    parts = ax.boxplot(counts, positions=positions, widths=width, patch_artist=True,
+                       showfliers=True, flierprops=dict(markersize=3))
+    for box, color in zip(parts["boxes"], colors):
+        box.set_facecolor(color)
+        box.set_alpha(0.6)
+    for line in parts["medians"]:
+        line.set_color("k")
+
+
+def plot_spike_boxes(path, counts, title="") -> None:
+    """Fig. 5, one panel: spikes a course of each neuron over the repeats."""
+    import matplotlib.pyplot as plt
+
+    from neural import NEURONS
+
+    fig, ax = figure(figsize=(5, 3.6))
+    _boxes(ax, counts)
+    ax.set_xticks(range(4), NEURONS)
+    ax.set_ylabel("spikes a course")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_spike_grid(path, counts, patterns, speeds, title="") -> None:
+    """Fig. 5: rows speeds, columns patterns; ``counts[(pattern, speed)]`` is (repeats, 4)."""
+    import matplotlib.pyplot as plt
+
+    from neural import NEURONS
+
+    fig, axes = figure(len(speeds), len(patterns), figsize=(3.0 * len(patterns),
+                                                            2.3 * len(speeds)),
+                       squeeze=False, sharex=True)
+    for i, speed in enumerate(speeds):
+        for j, pattern in enumerate(patterns):
+            ax = axes[i, j]
+            _boxes(ax, counts[(pattern, float(speed))])
+            ax.set_xticks(range(4), NEURONS, fontsize=7)
+            top = max(5.0, 1.08 * float(np.max(counts[(pattern, float(speed))])))
+            ax.set_ylim(-0.04 * top, top)  # an all-zero panel still reads as zero
+            if i == 0:
+                ax.set_title(pattern)
+            if j == 0:
+                ax.set_ylabel(f"{speed:g} cm/s\nspikes a course")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def plot_angular(path, angles, counts, title="") -> None:
+    """Fig. 6: spikes a course against the approach angle; ``counts`` is (angles, repeats, 4).
+
+    Top: LGMD1 and LGMD2, bottom: DSN-R and DSN-L, boxes side by side at each angle.
+    """
+    import matplotlib.pyplot as plt
+
+    from neural import NEURONS
+
+    angles = np.asarray(angles, dtype=float)
+    step = np.min(np.diff(angles)) if len(angles) > 1 else 15.0
+    width = 0.3 * step
+    fig, axes = figure(2, 1, figsize=(7, 5.5), sharex=True)
+    for ax, pair in zip(axes, ((0, 1), (2, 3))):
+        for side, k in zip((-0.5, 0.5), pair):
+            _boxes(ax, counts[:, :, k].T, positions=angles + side * 1.05 * width,
+                   width=width, colors=[NEURON_COLORS[k]] * len(angles))
+            ax.plot([], [], "s", color=NEURON_COLORS[k], alpha=0.6, label=NEURONS[k])
+        ax.set_ylabel("spikes a course")
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xticks(angles, [f"{a:+g}" for a in angles])
+    axes[-1].set_xlabel("approach angle (deg, + = from the observer's left)")
+    axes[0].set_title(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
