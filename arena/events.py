@@ -96,15 +96,18 @@ class EventRules:
     - ``contact_margin_m`` 5 mm added to the touching distance ``2 r``.
     - ``view_range_m`` 0.30 m: robots farther away (under 8 of the camera's
       99 columns wide) are not taken as an avoidance's cause.
-    - ``wall_ahead_m`` 0.10 m: a wall is 'close ahead' when the robot would
-      touch it after this much straight travel (1.7 s at 6 cm/s).
+    - ``wall_ahead_m`` 0.15 m: a wall is 'close ahead' when the robot would
+      touch it after this much straight travel (2.5 s at 6 cm/s, 1.5 s at
+      10 cm/s). The LGMDs fire for a wall 8-15 cm ahead; with 0.10 m a third
+      of the wall avoidances in closed loop fell just beyond it and counted
+      as having no cause.
     - ``wall_view_margin_deg`` 30 degrees (see CwP).
     """
 
     horizon_s: float = 1.5
     contact_margin_m: float = 0.005
     view_range_m: float = 0.30
-    wall_ahead_m: float = 0.10
+    wall_ahead_m: float = 0.15
     wall_view_margin_deg: float = 30.0
 
     def __post_init__(self):

@@ -53,9 +53,12 @@ class TrialConfig:
     camera_noise: float = 1.0
     """Sensor noise of every camera, gray levels (standard deviation)."""
     fps: float = 30.0
-    steer_gain: float = 10.0
-    """g_w of Eq. 13 (the paper's 10); with powers read as cm/s of wheel speed a
-    full turning response saturates the wheels, so tracking spins fast."""
+    steer_gain: float = 0.1
+    """g_w of Eq. 13, cm/s of wheel speed per unit of TR'. The paper's 10 asks
+    for up to 150 cm/s of wheel-speed difference (TR' reaches sigma_1 = 15),
+    four times the top speed: every translation makes the robot spin on the
+    spot and the spin's own optic flow fires the LGMDs. 0.1 turns at most
+    about 0.9 rad/s (README, Modelling choices)."""
     vision: tuple = field(default=())
     """Vision parameter overrides as (dotted name, value) pairs, e.g. (("lgmd1.k_sig", 0.4),)."""
 
