@@ -1,0 +1,11 @@
+"""Each robot's 99 x 72 grayscale view of the arena, raycast in numba for all robots at once.
+
+Plain arrays in, images out: poses (n, 3), discs (m, 4 or 5), walls (k, 4).
+"""
+
+from render.camera import Camera
+from render.views import render_views
+from render.shading import ROBOT_GRAY, ROBOT_HEIGHT_M, Shading
+from render.topdown import topdown
+
+__all__ = ["Camera", "Shading", "render_views", "topdown", "ROBOT_GRAY", "ROBOT_HEIGHT_M"]

@@ -1,0 +1,74 @@
+"""The Colias camera: a pinhole with square pixels on a disc robot."""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Camera"]
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Monocular camera of a Colias robot (OV7670 at 99 x 72, about 70 degrees).
+
+    Image coordinates are continuous: pixel column ``c`` covers ``[c, c + 1)``
+    and row ``r`` covers ``[r, r + 1)``; the principal point is the image
+    centre ``(width / 2, height / 2)``; pixels are square, so one focal length
+    serves both axes and the vertical field of view follows from the aspect.
+    A point at height ``h`` and forward depth ``z`` lands on row
+    ``cy - focal_px * (h - mount_height_m) / z``.
+    """
+
+    width: int = 99
+    height: int = 72
+    fov_deg: float = 70.0
+    mount_height_m: float = 0.025  # lens height above the floor
+    forward_offset_m: float = 0.018  # lens ahead of the robot centre, inside the 2 cm shell
+    noise_std: float = 0.0  # sensor noise, gray levels (0-255 scale)
+
+    def __post_init__(self):
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"Camera.{name} must be a positive int, got {value!r}")
+        for name in ("fov_deg", "mount_height_m", "forward_offset_m", "noise_std"):
+            value = getattr(self, name)
+            number = isinstance(value, (int, float, np.floating, np.integer))
+            if not number or isinstance(value, bool) or not math.isfinite(value):
+                raise ValueError(f"Camera.{name} must be a finite number, got {value!r}")
+        if not 0.0 < self.fov_deg < 180.0:
+            raise ValueError(f"Camera.fov_deg must be in (0, 180), got {self.fov_deg!r}")
+        if self.mount_height_m <= 0.0:
+            raise ValueError(f"Camera.mount_height_m must be > 0, got {self.mount_height_m!r}")
+        if self.noise_std < 0.0:
+            raise ValueError(f"Camera.noise_std must be >= 0, got {self.noise_std!r}")
+
+    @property
+    def focal_px(self) -> float:
+        """Focal length in pixels, from the horizontal field of view."""
+        return 0.5 * self.width / math.tan(math.radians(0.5 * self.fov_deg))
+
+    @property
+    def cx(self) -> float:
+        return 0.5 * self.width
+
+    @property
+    def cy(self) -> float:
+        return 0.5 * self.height
+
+    @property
+    def vfov_deg(self) -> float:
+        """Vertical field of view implied by square pixels."""
+        return math.degrees(2.0 * math.atan(0.5 * self.height / self.focal_px))
+
+    @property
+    def column_angles_rad(self) -> np.ndarray:
+        """Angle of each column's centre ray, counter-clockwise of the heading (column 0 > 0)."""
+        x = np.arange(self.width) + 0.5
+        return np.arctan((self.cx - x) / self.focal_px)
+
+    def row_of(self, height_m, depth_m):
+        """Continuous image row of a point ``height_m`` up at forward depth ``depth_m``."""
+        height_m, depth_m = np.asarray(height_m), np.asarray(depth_m)
+        return self.cy - self.focal_px * (height_m - self.mount_height_m) / depth_m

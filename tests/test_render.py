@@ -1,0 +1,532 @@
+"""The renderer against closed-form pinhole geometry and against the slow reference."""
+
+import math
+
+import numpy as np
+import pytest
+
+import render
+from reference_render import reference_views
+
+CAM = render.Camera()
+ORIGIN = np.array([[0.0, 0.0, 0.0]])  # one observer at the origin looking along +x
+NO_WALLS = np.zeros((0, 4))
+NO_DISCS = np.zeros((0, 4))
+ROBOT = 0.15
+
+
+def gray(level):
+    """Pixel value of a fully covered pixel of gray ``level`` (to 1/64 level, half up)."""
+    return math.floor(math.floor(level * 255 * 64 + 0.5) / 64 + 0.5)
+
+
+FLOOR = gray(0.55)
+BACKGROUND = gray(0.80)
+SHARP = dict(antialias=False)  # each pixel shows the surface at its centre
+
+
+def view(discs=NO_DISCS, walls=NO_WALLS, poses=ORIGIN, cam=CAM, **keywords):
+    return render.render_views(
+        cam, poses, np.asarray(discs, float), np.asarray(walls, float), **keywords
+    )[0]
+
+
+def disc_ahead(depth, radius, gray=ROBOT, height=None):
+    """A disc whose centre is ``depth`` ahead of the default camera."""
+    row = [CAM.forward_offset_m + depth, 0.0, radius, gray]
+    return np.array([row + ([] if height is None else [height])])
+
+
+def robot_level(level=ROBOT):
+    return gray(level)
+
+
+# --- camera -------------------------------------------------------------------------------
+
+
+def test_camera_defaults_follow_the_colias():
+    assert (CAM.width, CAM.height, CAM.fov_deg, CAM.noise_std) == (99, 72, 70.0, 0.0)
+    assert CAM.focal_px == pytest.approx(49.5 / math.tan(math.radians(35)))
+    assert CAM.vfov_deg == pytest.approx(math.degrees(2 * math.atan(36 / CAM.focal_px)))
+    angles = CAM.column_angles_rad
+    assert angles[0] > 0 > angles[-1] and angles[49] == 0.0
+    assert angles[0] == pytest.approx(math.atan(49 / CAM.focal_px))
+
+
+def test_views_have_the_camera_shape():
+    cam = render.Camera(width=40, height=30, fov_deg=60.0)
+    views = render.render_views(cam, np.zeros((3, 3)), NO_DISCS, NO_WALLS)
+    assert views.shape == (3, 30, 40) and views.dtype == np.uint8
+    assert render.render_views(CAM, np.zeros((0, 3)), NO_DISCS, NO_WALLS).shape == (0, 72, 99)
+
+
+def test_empty_world_is_background_over_floor():
+    image = view()
+    assert (image[:36] == BACKGROUND).all() and (image[36:] == FLOOR).all()
+
+
+# --- closed-form geometry -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("depth, radius", [(0.1, 0.02), (0.2, 0.02), (0.35, 0.05), (0.6, 0.02)])
+def test_disc_ahead_covers_its_angle_centred(depth, radius):
+    image = view(disc_ahead(depth, radius), **SHARP)
+    columns = np.flatnonzero(image[37] == robot_level())
+    half_angle = math.asin(radius / depth)
+    expected = np.abs(CAM.column_angles_rad) < half_angle
+    assert abs(len(columns) - expected.sum()) <= 1
+    assert abs(len(columns) - 2 * CAM.focal_px * math.tan(half_angle)) <= 1.0
+    assert columns[0] + columns[-1] == CAM.width - 1  # centred on the heading
+    assert (np.diff(columns) == 1).all()
+
+
+@pytest.mark.parametrize("depth, height", [(0.08, 0.03), (0.2, 0.03), (0.3, 0.06), (0.15, 0.02)])
+def test_disc_span_follows_the_pinhole(depth, height):
+    radius = 0.02
+    image = view(disc_ahead(depth, radius, height=height), **SHARP)
+    rows = np.flatnonzero(image[:, 49] == robot_level())
+    z = depth - radius  # the centre ray meets the disc's nearest point
+    top = CAM.cy - CAM.focal_px * (height - CAM.mount_height_m) / z
+    bottom = CAM.cy + CAM.focal_px * CAM.mount_height_m / z
+    assert abs(rows[0] - max(top, 0)) <= 1 and abs(rows[-1] + 1 - min(bottom, CAM.height)) <= 1
+    assert (np.diff(rows) == 1).all()
+
+
+def test_anti_aliased_span_has_the_exact_height():
+    depth, radius, z = 0.25, 0.02, 0.23
+    image = view(disc_ahead(depth, radius)).astype(float)
+    column = image[:, 49]
+    # fraction of each pixel the robot covers, against background above and floor below the horizon
+    beside = np.where(np.arange(CAM.height) < CAM.cy, BACKGROUND, FLOOR)
+    covered = (beside - column) / (beside - gray(ROBOT))
+    span = CAM.focal_px * render.ROBOT_HEIGHT_M / z
+    assert covered.sum() == pytest.approx(span, abs=0.05)  # 4 rays a column see nearly equal depths
+
+
+def wall_across(depth, half_width=2.0):
+    x = CAM.forward_offset_m + depth
+    return np.array([[x, half_width, x, -half_width]])
+
+
+@pytest.mark.parametrize("depth", [0.1, 0.25, 0.5])
+def test_wall_ahead_has_a_straight_top_on_the_formula(depth):
+    image = view(
+        walls=wall_across(depth), texture="stripes", wall_dark=0.3, wall_light=0.3, **SHARP
+    )
+    wall_level = gray(0.3)
+    top_rows = np.array([np.flatnonzero(image[:, c] == wall_level)[0] for c in range(CAM.width)])
+    top = CAM.cy - CAM.focal_px * (0.10 - CAM.mount_height_m) / depth
+    assert (top_rows == top_rows[0]).all()  # forward depth, not distance: a straight edge
+    assert abs(top_rows[0] - max(top, 0)) <= 1
+
+
+@pytest.mark.parametrize("depth, period", [(0.3, 0.04), (0.5, 0.05), (0.2, 0.02)])
+def test_wall_texture_shows_its_periods(depth, period):
+    image = view(walls=wall_across(depth), texture_period_m=period, **SHARP)
+    row = image[int(CAM.cy) - 1]
+    changes = np.count_nonzero(np.diff(row.astype(int)))
+    periods = 2 * depth * math.tan(math.radians(CAM.fov_deg / 2)) / period
+    assert abs(changes / 2 - periods) <= 1
+
+
+def test_checkers_alternate_up_the_wall():
+    depth, period = 0.12, 0.04  # 2 cm cells: 5 rows of cells on the 10 cm wall
+    image = view(walls=wall_across(depth), texture="checkers", texture_period_m=period, **SHARP)
+    column = image[:, 49].astype(int)
+    cells = [r for r in range(1, CAM.height) if column[r] != column[r - 1]]
+    heights = [0.02, 0.04, 0.06]  # cell edges up from the floor that fall inside the view
+    expected = [CAM.cy - CAM.focal_px * (h - CAM.mount_height_m) / depth for h in heights]
+    for y in expected:
+        assert min(abs(r - y) for r in cells) <= 1
+
+
+# --- occlusion, visibility, symmetry -------------------------------------------------------
+
+
+def test_nearer_robot_hides_a_farther_one():
+    near = disc_ahead(0.15, 0.02)
+    far = disc_ahead(0.3, 0.03, gray=0.5)  # narrower and lower in the view than the near one
+    assert np.array_equal(view(np.vstack([near, far])), view(near))
+    assert np.array_equal(view(np.vstack([far, near])), view(near))
+    assert not np.array_equal(view(far), view())
+
+
+def test_robot_lower_than_the_wall_shows_the_wall_above_it():
+    walls = wall_across(0.3)
+    image = view(disc_ahead(0.15, 0.02), walls, wall_dark=0.3, wall_light=0.3, **SHARP)
+    disc_top = CAM.cy - CAM.focal_px * (0.03 - CAM.mount_height_m) / 0.13
+    wall_top = CAM.cy - CAM.focal_px * (0.10 - CAM.mount_height_m) / 0.3
+    column = image[:, 49]
+    assert (column[math.ceil(wall_top) + 1 : math.floor(disc_top) - 1] == gray(0.3)).all()
+    assert (column[math.ceil(disc_top) + 1 : 40] == robot_level()).all()
+
+
+def test_left_is_column_zero_and_up_is_row_zero():
+    image = view(np.array([[0.25, 0.08, 0.02, ROBOT]]), **SHARP)
+    columns = np.flatnonzero((image == robot_level()).any(axis=0))
+    assert columns.max() < 49  # +y is to the robot's left
+    rows = np.flatnonzero((image == robot_level()).any(axis=1))
+    assert rows.max() > CAM.cy  # the floor contact lies below the horizon
+
+
+def mirror(discs):
+    out = np.array(discs, float)
+    out[:, 1] *= -1
+    return out
+
+
+def test_mirrored_scene_gives_the_mirrored_image():
+    discs = np.array([[0.2, 0.05, 0.02, 0.15], [0.35, -0.1, 0.03, 0.4], [0.12, 0.09, 0.02, 0.6]])
+    walls = np.array([[0.5, 0.4, 0.55, -0.3], [0.55, -0.3, 0.1, -0.35], [0.1, 0.3, 0.5, 0.4]])
+    mirrored_walls = walls.copy()
+    mirrored_walls[:, [1, 3]] *= -1
+    for keywords in ({}, SHARP, {"texture": "checkers"}):
+        image = view(discs, walls, **keywords)
+        flipped = view(mirror(discs), mirrored_walls, **keywords)
+        assert np.array_equal(flipped, image[:, ::-1])
+
+
+@pytest.mark.parametrize(
+    "centre",
+    [
+        (-0.2, 0.0),
+        (-0.05, 0.03),
+        (0.2 * math.cos(math.radians(45)), 0.2 * math.sin(math.radians(45))),
+        (0.0, -0.1),
+    ],
+)
+def test_objects_behind_or_outside_the_view_are_invisible(centre):
+    # 45 degrees off the heading at 0.2 m, a 2 cm disc spans 45 +- 5.7 degrees: outside +-35
+    discs = np.array([[*centre, 0.02, ROBOT]])
+    assert np.array_equal(view(discs), view())
+    behind = np.array([[-0.3, 2.0, -0.3, -2.0]])
+    assert np.array_equal(view(walls=behind), view())
+
+
+def test_object_just_inside_the_view_is_visible():
+    angle = math.radians(30)
+    discs = np.array([[0.2 * math.cos(angle), 0.2 * math.sin(angle), 0.02, ROBOT]])
+    assert (view(discs) == robot_level()).any()
+
+
+def test_the_observer_never_sees_itself():
+    cam = render.Camera(forward_offset_m=-0.06)  # a camera behind the body would see it
+    body = np.array([[0.0, 0.0, 0.02, ROBOT], [0.3, 0.1, 0.02, 0.5]])
+    other = body[1:]
+    seen = view(body, cam=cam)
+    assert (seen == robot_level()).any()
+    assert np.array_equal(view(body, cam=cam, own=np.array([0])), view(other, cam=cam))
+    # the default camera sits inside the shell: the body holding it is never drawn
+    assert np.array_equal(view(body), view(other))
+
+
+def test_batch_renders_each_observer_as_alone():
+    rng = np.random.default_rng(1)
+    discs = np.column_stack(
+        [
+            rng.uniform(0.05, 0.65, 6),
+            rng.uniform(0.05, 0.5, 6),
+            np.full(6, 0.02),
+            rng.uniform(0, 0.5, 6),
+        ]
+    )
+    poses = np.column_stack([discs[:, :2], rng.uniform(-np.pi, np.pi, 6)])
+    walls = arena_walls()
+    own = np.arange(6)
+    views = render.render_views(CAM, poses, discs, walls, own)
+    for i in range(6):
+        alone = render.render_views(CAM, poses[i : i + 1], discs, walls, own[i : i + 1])
+        assert np.array_equal(views[i], alone[0])
+
+
+# --- anti-aliasing --------------------------------------------------------------------------
+
+
+def frame_jumps(images):
+    """Largest pixel change from each frame to the next."""
+    return np.abs(np.diff(np.array(images).astype(int), axis=0)).max(axis=(1, 2))
+
+
+EDGE_CONTRAST = BACKGROUND - gray(
+    ROBOT
+)  # the strongest edge of a robot: its top against the background
+
+
+def test_slow_approach_changes_pixels_smoothly():
+    steps = np.linspace(0.3, 0.29, 11)  # 1 mm steps, as a 3 cm/s approach at 30 fps
+    smooth = frame_jumps([view(disc_ahead(d, 0.02)) for d in steps])
+    sharp = frame_jumps([view(disc_ahead(d, 0.02), **SHARP) for d in steps])
+    # span edges move by fractions of a pixel; a side edge crosses a quarter-column ray now and then
+    assert np.median(smooth) <= 4 and smooth.max() <= EDGE_CONTRAST / 4 + 2
+    assert sharp.max() >= FLOOR - gray(ROBOT)  # without anti-aliasing whole pixels flip
+
+
+def test_slow_sideways_motion_changes_pixels_in_small_steps():
+    images = [
+        view(np.array([[0.25, y, 0.02, ROBOT]])) for y in np.linspace(0.0, 0.004, 21)
+    ]  # ~0.06 px steps
+    assert (
+        frame_jumps(images).max() <= EDGE_CONTRAST / 4 + 2
+    )  # 4 rays a column: a quarter of an edge at most
+
+
+# --- the reference renderer ------------------------------------------------------------------
+
+
+def arena_walls(width=0.70, depth=0.55):
+    return np.array(
+        [[0, 0, width, 0], [width, 0, width, depth], [width, depth, 0, depth], [0, depth, 0, 0]],
+        float,
+    )
+
+
+def random_scene(seed, n=4, m=7, heights=False):
+    rng = np.random.default_rng(seed)
+    discs = np.column_stack(
+        [
+            rng.uniform(0.03, 0.67, m),
+            rng.uniform(0.03, 0.52, m),
+            rng.uniform(0.015, 0.04, m),
+            rng.uniform(0, 1, m),
+        ]
+    )
+    if heights:
+        discs = np.column_stack([discs, rng.uniform(0.01, 0.15, m)])
+    poses = np.column_stack([discs[:n, :2], rng.uniform(-np.pi, np.pi, n)])
+    walls = np.vstack([arena_walls(), [[0.2, 0.2, 0.45, 0.3]]])  # and one free-standing wall
+    return poses, discs, walls, np.arange(n)
+
+
+@pytest.mark.parametrize(
+    "seed, keywords",
+    [
+        (0, {}),
+        (1, {"antialias": False}),
+        (2, {"texture": "checkers", "texture_period_m": 0.03}),
+        (3, {"texture": "random", "texture_seed": 11}),
+        (4, {"rays_per_column": 3}),  # not a power of two: the kernel's float rounding path
+        (5, {"wall_height_m": 0.02, "robot_height_m": 0.05}),  # walls lower than the camera
+        (6, {"floor_gray": 0.1, "background_gray": 0.95, "wall_dark": 0.0, "wall_light": 1.0}),
+    ],
+)
+def test_kernel_matches_the_reference_pixel_for_pixel(seed, keywords):
+    poses, discs, walls, own = random_scene(seed, heights=seed == 2)
+    fast = render.render_views(CAM, poses, discs, walls, own, **keywords)
+    slow = reference_views(CAM, poses, discs, walls, own, **keywords)
+    assert np.array_equal(fast, slow)
+
+
+def test_kernel_matches_the_reference_with_noise_and_another_camera():
+    cam = render.Camera(width=64, height=48, fov_deg=90.0, mount_height_m=0.04, noise_std=5.0)
+    poses, discs, walls, own = random_scene(7, n=3)
+    fast = render.render_views(cam, poses, discs, walls, own, noise_key=123)
+    slow = reference_views(cam, poses, discs, walls, own, noise_key=123)
+    assert np.array_equal(fast, slow)
+
+
+def test_same_input_same_bits():
+    poses, discs, walls, own = random_scene(8)
+    first = render.render_views(CAM, poses, discs, walls, own, texture="random")
+    assert np.array_equal(
+        first, render.render_views(CAM, poses, discs, walls, own, texture="random")
+    )
+
+
+# --- sensor noise ---------------------------------------------------------------------------
+
+
+def test_noise_is_keyed_and_batch_independent():
+    cam = render.Camera(noise_std=4.0)
+    poses, discs, walls, own = random_scene(9)
+    a = render.render_views(cam, poses, discs, walls, own, noise_key=1)
+    assert np.array_equal(a, render.render_views(cam, poses, discs, walls, own, noise_key=1))
+    b = render.render_views(cam, poses, discs, walls, own, noise_key=2)
+    assert (a != b).mean() > 0.5
+    moved = poses.copy()
+    moved[1:] += [0.01, -0.01, 0.3]
+    c = render.render_views(cam, moved, discs, walls, own, noise_key=1)
+    assert np.array_equal(a[0], c[0]) and not np.array_equal(a[1], c[1])
+    clean = render.render_views(render.Camera(), poses, discs, walls, own)
+    assert not np.array_equal(a, clean)
+
+
+def test_noise_has_the_asked_spread():
+    cam = render.Camera(noise_std=4.0)
+    image = view(cam=cam, noise_key=5).astype(float)
+    floor = image[40:] - FLOOR
+    assert abs(floor.mean()) < 0.2 and floor.std() == pytest.approx(4.0, rel=0.08)
+
+
+# --- bad input ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "poses, discs, walls, own, message",
+    [
+        (
+            np.zeros((2, 2)),
+            NO_DISCS,
+            NO_WALLS,
+            None,
+            r"poses must have shape \(n, 3\), got \(2, 2\)",
+        ),
+        (np.zeros(3), NO_DISCS, NO_WALLS, None, r"poses must have shape \(n, 3\), got \(3,\)"),
+        (
+            np.zeros((1, 3)),
+            np.zeros((2, 3)),
+            NO_WALLS,
+            None,
+            r"discs must have shape \(m, 4\) or \(m, 5\), got \(2, 3\)",
+        ),
+        (
+            np.zeros((1, 3)),
+            NO_DISCS,
+            np.zeros((1, 5)),
+            None,
+            r"walls must have shape \(k, 4\), got \(1, 5\)",
+        ),
+        (np.array([[0.0, np.nan, 0.0]]), NO_DISCS, NO_WALLS, None, r"poses\[0, 1\] is not finite"),
+        (
+            np.zeros((1, 3)),
+            [[1.0, 1.0, 0.02, np.inf]],
+            NO_WALLS,
+            None,
+            r"discs\[0, 3\] is not finite",
+        ),
+        (
+            np.zeros((1, 3)),
+            [[1.0, 1.0, -0.02, 0.5]],
+            NO_WALLS,
+            None,
+            r"discs\[0, 2\] \(radius\) must be > 0",
+        ),
+        (
+            np.zeros((1, 3)),
+            [[1.0, 1.0, 0.02, 1.5]],
+            NO_WALLS,
+            None,
+            r"discs\[0, 3\] \(gray level\) must be in \[0, 1\]",
+        ),
+        (
+            np.zeros((1, 3)),
+            [[1.0, 1.0, 0.02, 0.5, 0.0]],
+            NO_WALLS,
+            None,
+            r"discs\[0, 4\] \(height\) must be > 0",
+        ),
+        (
+            np.zeros((1, 3)),
+            NO_DISCS,
+            [[0.0, 0.0, np.nan, 1.0]],
+            None,
+            r"walls\[0, 2\] is not finite",
+        ),
+        (np.zeros((1, 3)), NO_DISCS, [[1.0, 1.0, 1.0, 1.0]], None, r"walls\[0\] has zero length"),
+        (np.zeros((2, 3)), NO_DISCS, NO_WALLS, np.array([0]), r"own must have shape \(2,\)"),
+        (
+            np.zeros((1, 3)),
+            [[1.0, 1.0, 0.02, 0.5]],
+            NO_WALLS,
+            np.array([1]),
+            r"own\[0\] = 1 is not -1 or a disc index",
+        ),
+        (np.zeros((1, 3)), NO_DISCS, NO_WALLS, np.array([0.5]), r"own must hold integers"),
+        ("abc", NO_DISCS, NO_WALLS, None, r"poses must be a float array"),
+    ],
+)
+def test_bad_scene_raises_a_value_error_naming_it(poses, discs, walls, own, message):
+    with pytest.raises(ValueError, match=message):
+        render.render_views(CAM, poses, discs, walls, own)
+
+
+@pytest.mark.parametrize(
+    "keywords, message",
+    [
+        ({"texture": "zigzag"}, "texture must be one of"),
+        ({"rays_per_column": 0}, "rays_per_column must be in"),
+        ({"rays_per_column": 2.0}, "rays_per_column must be an int"),
+        ({"wall_height_m": -0.1}, "wall_height_m must be a finite number > 0"),
+        ({"texture_period_m": float("nan")}, "texture_period_m must be a finite number > 0"),
+        ({"floor_gray": 1.2}, r"floor_gray must be a gray level in \[0, 1\]"),
+        ({"antialias": "yes"}, "antialias must be a bool"),
+        ({"noise_key": 1.5}, "noise_key must be an int"),
+        ({"texture": "checkers", "texture_period_m": 1e-5}, "checker rows"),
+    ],
+)
+def test_bad_keywords_raise_a_value_error_naming_them(keywords, message):
+    with pytest.raises(ValueError, match=message):
+        render.render_views(CAM, ORIGIN, NO_DISCS, NO_WALLS, **keywords)
+
+
+@pytest.mark.parametrize(
+    "fields, message",
+    [
+        ({"width": 0}, "Camera.width must be a positive int"),
+        ({"height": 7.5}, "Camera.height must be a positive int"),
+        ({"fov_deg": 180.0}, r"Camera.fov_deg must be in \(0, 180\)"),
+        ({"mount_height_m": 0.0}, "Camera.mount_height_m must be > 0"),
+        ({"noise_std": -1.0}, "Camera.noise_std must be >= 0"),
+        ({"forward_offset_m": float("inf")}, "Camera.forward_offset_m must be a finite number"),
+    ],
+)
+def test_bad_camera_raises_a_value_error_naming_the_field(fields, message):
+    with pytest.raises(ValueError, match=message):
+        render.Camera(**fields)
+
+
+def test_camera_is_frozen_and_must_be_a_camera():
+    with pytest.raises(AttributeError):
+        CAM.width = 10  # type: ignore[misc]
+    with pytest.raises(ValueError, match="cam must be a render.Camera"):
+        render.render_views("camera", ORIGIN, NO_DISCS, NO_WALLS)
+
+
+# --- top-down picture ---------------------------------------------------------------------
+
+
+def test_topdown_draws_robots_in_their_colours():
+    poses = np.array([[0.2, 0.2, 0.0], [0.5, 0.3, math.pi / 2]])
+    discs = np.column_stack([poses[:, :2], [0.02, 0.02], [0.15, 0.15]])
+    colors = np.array([[0, 0, 255], [0, 255, 0]])
+    scale = 500.0
+    image = render.topdown(
+        arena_walls(), discs, poses, colors, scale_px_per_m=scale, own=np.arange(2)
+    )
+    margin = 0.02
+    assert image.dtype == np.uint8 and image.ndim == 3 and image.shape[2] == 3
+    assert image.shape[:2] == (
+        math.ceil((0.55 + 2 * margin) * scale) + 1,
+        math.ceil((0.70 + 2 * margin) * scale) + 1,
+    )
+    for (x, y, heading), color in zip(poses, colors):
+        # beside the centre, off the heading line
+        side = (x - 0.01 * math.sin(heading), y + 0.01 * math.cos(heading))
+        col = round((side[0] + margin) * scale)
+        row = round((0.55 + margin - side[1]) * scale)
+        assert np.abs(image[row, col].astype(int) - color).max() <= 10
+
+
+def test_topdown_rejects_bad_colours():
+    with pytest.raises(ValueError, match=r"colors must have shape \(1, 3\)"):
+        render.topdown(arena_walls(), NO_DISCS, ORIGIN, colors=np.zeros((2, 3)))
+
+
+def test_shading_fields_are_the_render_keywords():
+    from dataclasses import asdict
+
+    shading = render.Shading(texture="checkers", wall_height_m=0.08, rays_per_column=2)
+    poses, discs, walls, own = random_scene(10, n=2)
+    by_object = render.render_views(CAM, poses, discs, walls, own, **asdict(shading))
+    by_keywords = render.render_views(
+        CAM, poses, discs, walls, own, texture="checkers", wall_height_m=0.08, rays_per_column=2
+    )
+    assert np.array_equal(by_object, by_keywords)
+
+
+def test_render_keyword_defaults_are_the_shading_defaults():
+    import inspect
+    from dataclasses import fields
+
+    signature = inspect.signature(render.render_views).parameters
+    for field in fields(render.Shading):
+        assert signature[field.name].default == field.default, field.name
