@@ -37,6 +37,7 @@ def render_views(
     antialias: bool = True,
     rays_per_column: int = 4,
     noise_key: int = 0,
+    shading: Shading | None = None,
 ) -> np.ndarray:
     """Render the camera view of every observer; returns (n, cam.height, cam.width) uint8.
 
@@ -55,16 +56,22 @@ def render_views(
     noise_key: with ``cam.noise_std > 0``, the key of this frame's sensor noise
         (same key, same noise); a pixel's noise depends only on (noise_key,
         observer index, pixel index).
+    shading: a prebuilt (already checked) render.Shading that replaces all the
+        appearance keywords above; the per-frame way to call this in a loop.
     Column 0 is the left edge of the view, row 0 the top.
     """
     if not isinstance(cam, Camera):
         raise ValueError(f"cam must be a render.Camera, got {type(cam).__name__}")
-    values = (
-        texture, texture_period_m, texture_seed, wall_height_m, wall_dark, wall_light,
-        floor_gray, background_gray, robot_height_m, antialias, rays_per_column,
-    )  # fmt: skip
-    # the defaults are checked once, at import; anything else is checked here
-    shading = _DEFAULT if _same(values, _DEFAULT_VALUES) else Shading(**dict(zip(_FIELDS, values)))
+    if shading is None:
+        values = (
+            texture, texture_period_m, texture_seed, wall_height_m, wall_dark, wall_light,
+            floor_gray, background_gray, robot_height_m, antialias, rays_per_column,
+        )  # fmt: skip
+        # the defaults are checked once, at import; anything else is checked here
+        shading = (_DEFAULT if _same(values, _DEFAULT_VALUES)
+                   else Shading(**dict(zip(_FIELDS, values))))
+    elif not isinstance(shading, Shading):
+        raise ValueError(f"shading must be a render.Shading, got {type(shading).__name__}")
     if isinstance(noise_key, bool) or not isinstance(noise_key, (int, np.integer)):
         raise ValueError(f"noise_key must be an int, got {noise_key!r}")
     poses, discs, walls, own = check_scene(poses, discs, walls, own)

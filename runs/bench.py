@@ -8,6 +8,7 @@ least disturbed by other work on the machine.
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import pathlib
 import time
@@ -154,6 +155,49 @@ def _timed_frame(trial, totals):
     return last - start
 
 
+#: The compiled work of a frame: numba kernels and Chipmunk's solver, by the
+#: module attribute through which the loop calls them.
+KERNELS = (
+    ("render", "render.views", "render_kernel"),
+    ("neural", "neural.kernels", "vision_step"),
+    ("control", "arena.behaviour", "behaviour_step"),
+)
+
+
+@contextlib.contextmanager
+def kernel_clock(totals):
+    """Accumulate the time spent inside the compiled kernels while active."""
+    import importlib
+
+    import pymunk
+
+    clock = time.perf_counter
+    patched = []
+
+    def timed(name, function):
+        def wrapper(*args, **kwargs):
+            t0 = clock()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                totals[name] = totals.get(name, 0.0) + clock() - t0
+        return wrapper
+
+    try:
+        for name, module_name, attribute in KERNELS:
+            module = importlib.import_module(module_name)
+            original = getattr(module, attribute)
+            setattr(module, attribute, timed(name, original))
+            patched.append((module, attribute, original))
+        original_step = pymunk.Space.step
+        pymunk.Space.step = timed("physics", original_step)
+        patched.append((pymunk.Space, "step", original_step))
+        yield totals
+    finally:
+        for owner, attribute, original in reversed(patched):
+            setattr(owner, attribute, original)
+
+
 def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
     """The whole closed loop per robot count: throughput, real-time factor, per-frame split.
 
@@ -176,7 +220,15 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
         totals = dict.fromkeys(LOOP_PARTS, 0.0)
         timed = sum(_timed_frame(trial, totals) for _ in range(frames)) / frames
         split = {part: 1e6 * totals[part] / frames for part in LOOP_PARTS}
-        split["glue"] = max(0.0, 1e6 * timed - sum(split.values()))
+        kernels = {}
+        t0 = time.perf_counter()
+        with kernel_clock(kernels):
+            for _ in range(frames):
+                trial.step()
+        clocked = time.perf_counter() - t0
+        kernel_us = {k: 1e6 * v / frames for k, v in kernels.items()}
+        # Python is everything outside the compiled kernels
+        split["glue"] = max(0.0, 1e6 * clocked / frames - sum(kernel_us.values()))
         rows.append({
             "n": n,
             "frame_us": 1e6 * loop,
@@ -184,7 +236,8 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
             "real_time_factor": (1.0 / config.fps) / loop,
             "hour_seconds": 108_000 * loop,
             "split_us": split,
-            "glue_fraction": split["glue"] / (1e6 * timed),
+            "kernel_us": kernel_us,
+            "glue_fraction": split["glue"] / (1e6 * clocked / frames),
         })
     return rows
 
@@ -217,28 +270,38 @@ def bench_all(seconds=1.0, frames=600, plot=None) -> dict:
     return result
 
 
+def format_render(rows) -> str:
+    lines = ["renderer (one core), robot-frames per second"]
+    for row in rows:
+        lines.append(f"  {row['n']:>3} robots {row['width']:>4}x{row['height']:<4} "
+                     f"{row['robot_frames_per_s']:>12,.0f}")
+    return "\n".join(lines)
+
+
+def format_loop(rows) -> str:
+    parts = (*LOOP_PARTS, "glue")
+    lines = ["whole closed loop (one core); split in us per frame by part of the loop; "
+             "glue: Python outside the compiled kernels (numba, Chipmunk)",
+             f"{'robots':>7} {'us/frame':>9} {'robot-frames/s':>15} {'x real time':>12} "
+             f"{'1 h takes':>10} " + " ".join(f"{p:>8}" for p in parts) + f" {'glue %':>7}"]
+    for row in rows:
+        split = row["split_us"]
+        lines.append(f"{row['n']:>7} {row['frame_us']:>9.0f} {row['robot_frames_per_s']:>15,.0f} "
+                     f"{row['real_time_factor']:>12.1f} {row['hour_seconds']:>9.1f}s "
+                     + " ".join(f"{split[p]:>8.1f}" for p in parts)
+                     + f" {100 * row['glue_fraction']:>6.0f}%")
+    return "\n".join(lines)
+
+
 def format_all(result) -> str:
     lines = [format_neural(result), "", "neural kernel by image size (4 robots)"]
     for row in result["neural_sizes"]:
         lines.append(f"  {row['width']:>4}x{row['height']:<4} {row['robot_frames_per_s']:>12,.0f}"
                      " robot-frames/s")
-    lines += ["", "renderer (one core), robot-frames per second"]
-    for row in result["render"] + result["render_sizes"]:
-        lines.append(f"  {row['n']:>3} robots {row['width']:>4}x{row['height']:<4} "
-                     f"{row['robot_frames_per_s']:>12,.0f}")
-    lines += ["", "whole closed loop (one core)",
-              f"{'robots':>7} {'us/frame':>9} {'robot-frames/s':>15} {'x real time':>12} "
-              f"{'1 h takes':>10} | split us/frame: " + " ".join(f"{p:>8}" for p in
-                                                              (*LOOP_PARTS, "glue"))]
-    for row in result["loop"]:
-        split = row["split_us"]
-        lines.append(f"{row['n']:>7} {row['frame_us']:>9.0f} {row['robot_frames_per_s']:>15,.0f} "
-                     f"{row['real_time_factor']:>12.1f} {row['hour_seconds']:>9.1f}s | "
-                     f"{'':15}" + " ".join(f"{split[p]:>8.1f}" for p in (*LOOP_PARTS, "glue"))
-                     + f"   glue {100 * row['glue_fraction']:.0f}%")
-    lines.append("")
-    lines.append(f"peak memory of one worker (7-robot trial): "
-                 f"{result['peak_memory_mb']['robots_7_trial']:.0f} MB")
+    lines += ["", format_render(result["render"] + result["render_sizes"]), "",
+              format_loop(result["loop"]), "",
+              f"peak memory of one worker (7-robot trial): "
+              f"{result['peak_memory_mb']['robots_7_trial']:.0f} MB"]
     return "\n".join(lines)
 
 

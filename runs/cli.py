@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import pathlib
 import sys
@@ -33,33 +34,82 @@ def _vision_params(model):
 
 
 def _cmd_bench(args) -> int:
-    results = {}
+    from runs import bench
+
     what = args.what
-    if what in ("neural", "all"):
-        from runs.bench import main_neural
-
-        results.update(main_neural(seconds=args.seconds))
-    if what in ("render", "all"):
-        results["render"] = _bench_render(args.seconds)
+    if args.plot and what != "all":
+        raise UserError("--plot needs 'synvis bench all'")
+    if what == "all":
+        result = bench.bench_all(seconds=args.seconds, frames=args.frames, plot=args.plot)
+        print(bench.format_all(result), flush=True)
+    elif what == "neural":
+        result = bench.main_neural(seconds=args.seconds)
+    elif what == "render":
+        result = {"render": bench.bench_render_sizes(bench.COUNTS, bench.SIZES, args.seconds)}
+        print(bench.format_render(result["render"]), flush=True)
+    else:
+        result = {"loop": bench.bench_loop(bench.COUNTS, args.frames)}
+        print(bench.format_loop(result["loop"]), flush=True)
     if args.json:
-        pathlib.Path(args.json).write_text(json.dumps(results, indent=2))
+        pathlib.Path(args.json).write_text(json.dumps(result, indent=2))
         print(f"wrote {args.json}")
+    if args.plot:
+        print(f"wrote {args.plot}")
     return 0
-
-
-def _bench_render(seconds):
-    from runs.bench_render import bench_render, format_rows
-
-    rows = bench_render(seconds=seconds)
-    print(format_rows(rows), flush=True)
-    return rows
 
 
 def _cmd_demo(args) -> int:
-    from runs.demo import run_demo
+    from runs import demo
 
-    run_demo(args.out)
+    with _observed(args, demo.DEMO) as observer:
+        demo.run_demo(args.out, observer=observer)
     return 0
+
+
+@contextlib.contextmanager
+def _observed(args, config):
+    """The trial observer of --rerun / --video, closed at the end; None without them
+    (then nothing is imported and the trial pays nothing)."""
+    parts = []
+    try:
+        if args.video:
+            from runs.trial_video import trial_observer as video_observer
+
+            parts.append(video_observer(args.video, config, robot=args.rerun_robot))
+        if args.rerun:
+            from runs.rerun_log import trial_observer
+
+            parts.append(trial_observer(args.rerun, config, robot=args.rerun_robot,
+                                        every=args.rerun_every))
+    except ValueError as error:
+        for part in parts:
+            part.close()
+        raise UserError(str(error)) from None
+    if not parts:
+        yield None
+        return
+
+    def observer(trial):
+        for part in parts:
+            part(trial)
+
+    try:
+        yield parts[0] if len(parts) == 1 else observer
+    finally:
+        for part in parts:
+            part.close()
+    print("wrote " + " and ".join(path for path in (args.rerun, args.video) if path))
+
+
+def _observer_arguments(parser) -> None:
+    parser.add_argument("--rerun", metavar="FILE.rrd",
+                        help="record the trial for the Rerun viewer (open with: rerun FILE.rrd)")
+    parser.add_argument("--rerun-robot", dest="rerun_robot", type=int, default=0, metavar="I",
+                        help="the robot whose layer maps (and video view) are shown (default 0)")
+    parser.add_argument("--rerun-every", dest="rerun_every", type=int, default=1, metavar="K",
+                        help="log images every K-th frame; scalars every frame (default 1)")
+    parser.add_argument("--video", metavar="FILE.mp4",
+                        help="write the arena from above beside the robot's view (mp4v)")
 
 
 TRIAL_OPTIONS = {  # CLI destination -> TrialConfig field
@@ -106,7 +156,8 @@ def _cmd_arena(args) -> int:
 
     fields, _ = _settings(args)
     config = trial_config(**fields)
-    summary = run_arena(config, args.out, frames=not args.no_frames)
+    with _observed(args, config) as observer:
+        summary = run_arena(config, args.out, frames=not args.no_frames, observer=observer)
     _print_summary(summary)
     print(f"wrote {args.out}/summary.json and {args.out}/events.csv"
           + ("" if args.no_frames else f" and {args.out}/frames.parquet"))
@@ -175,6 +226,7 @@ def _parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser("demo", help="the main job on an embedded default")
     demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
+    _observer_arguments(demo)
     demo.set_defaults(run=_cmd_demo)
 
     video = sub.add_parser("video", help="run the neurons on a recorded video")
@@ -190,6 +242,7 @@ def _parser() -> argparse.ArgumentParser:
     arena_cmd.add_argument("--out", required=True, help="output folder")
     arena_cmd.add_argument("--no-frames", action="store_true",
                            help="skip the per-frame records (frames.parquet)")
+    _observer_arguments(arena_cmd)
     arena_cmd.set_defaults(run=_cmd_arena)
 
     table = sub.add_parser("table", help="the paper's Table II over many trials")
@@ -211,8 +264,12 @@ def _parser() -> argparse.ArgumentParser:
     openloop.register(sub)
 
     bench = sub.add_parser("bench", help="throughput of the kernels")
-    bench.add_argument("what", nargs="?", default="all", choices=("all", "neural", "render"))
+    bench.add_argument("what", nargs="?", default="all",
+                       choices=("all", "neural", "render", "loop"))
     bench.add_argument("--seconds", type=float, default=1.0, help="timing budget per figure")
+    bench.add_argument("--frames", type=int, default=600,
+                       help="closed-loop frames timed per robot count")
+    bench.add_argument("--plot", help="write robot-frames/s against robots and image size (PNG)")
     bench.add_argument("--json", help="also write the figures as one JSON object")
     bench.set_defaults(run=_cmd_bench)
     return parser

@@ -175,9 +175,9 @@ class Trial:
         self.discs[:, 2] = self.arena_config.robot_radius_m
         self.discs[:, 3] = c.robot_gray
         self.own = np.arange(n, dtype=np.int64)
-        self.render_options = dict(texture=c.texture, texture_period_m=c.texture_period_m,
-                                   texture_seed=c.seed, wall_dark=c.wall_dark,
-                                   wall_light=c.wall_light)
+        self.render_options = dict(shading=render.Shading(
+            texture=c.texture, texture_period_m=c.texture_period_m, texture_seed=c.seed,
+            wall_dark=c.wall_dark, wall_light=c.wall_light))
         self.frame = 0
         self.views = None
         self.out = None

@@ -1,0 +1,202 @@
+"""Rerun recordings of trials, read back with ``rerun.chunk.RrdReader``."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rerun")
+
+from rerun.chunk import RrdReader  # noqa: E402
+
+import neural  # noqa: E402
+from runs import rerun_log  # noqa: E402
+from runs.trial import TrialConfig, run_trial  # noqa: E402
+from runs.trial_video import thresholds_of  # noqa: E402
+
+CONFIG = TrialConfig(minutes=0.1, robots=3, speed_cm_s=10.0, seed=3)
+EVERY = 4
+ROBOT = 1
+
+
+def read_rrd(path) -> dict:
+    """entity path (no leading /) -> list of (frame or None, {component: column value})."""
+    out = {}
+    for chunk in RrdReader(path).stream():
+        batch = chunk.to_record_batch()
+        names = batch.schema.names
+        frames = batch.column("frame").to_pylist() if "frame" in names else [None] * batch.num_rows
+        columns = {name: batch.column(name) for name in names if ":" in name}
+        rows = out.setdefault(chunk.entity_path.lstrip("/"), [])
+        for j, frame in enumerate(frames):
+            rows.append((frame, {name: column[j] for name, column in columns.items()}))
+    for rows in out.values():
+        rows.sort(key=lambda row: -1 if row[0] is None else row[0])
+    return out
+
+
+def series(data, entity, component="Scalars:scalars"):
+    """(frames, values) of a scalar entity's temporal rows."""
+    rows = [(f, c[component].as_py()) for f, c in data[entity] if f is not None and component in c]
+    frames = np.array([f for f, _ in rows])
+    values = np.array([v[0] for _, v in rows])
+    return frames, values
+
+
+def images(data, entity, dtype=np.uint8):
+    """{frame: (H, W) array} of an image entity."""
+    fmt = next(c["Image:format"].as_py()[0] for f, c in data[entity] if "Image:format" in c)
+    out = {}
+    for frame, columns in data[entity]:
+        if frame is not None and "Image:buffer" in columns:
+            raw = np.asarray(columns["Image:buffer"].as_py()[0], np.uint8)
+            out[frame] = raw.view(dtype).reshape(fmt["height"], fmt["width"])
+    return out
+
+
+@pytest.fixture(scope="module")
+def logged(tmp_path_factory):
+    """One trial logged to .rrd, with what the trial itself saw and recorded."""
+    path = tmp_path_factory.mktemp("rr") / "trial.rrd"
+    seen = {"views": [], "poses": [], "layers": {}}
+    rerun_observer = rerun_log.trial_observer(path, CONFIG, robot=ROBOT, every=EVERY)
+
+    def observer(trial):
+        seen["views"].append(trial.views.copy())
+        seen["poses"].append(trial.world.previous_poses())
+        rerun_observer(trial)
+
+    result = run_trial(CONFIG, records=True, observer=observer)
+    rerun_observer.close()
+
+    def capture_layers(trial):
+        f = trial.frame - 1
+        if f % EVERY == 0:
+            seen["layers"][f] = {k: v.copy() for k, v in trial.out.layers.items()}
+
+    run_trial(CONFIG, observer=capture_layers, layers_of=ROBOT)
+    return path, read_rrd(path), result, seen
+
+
+def test_entity_paths(logged):
+    _, data, _, _ = logged
+    expected = {"config", "events", "arena/walls", "arena/robots", "arena/headings",
+                "arena/wedges"}
+    for i in range(CONFIG.robots):
+        expected |= {f"robot/{i}/camera", f"robot/{i}/pattern", f"robot/{i}/state"}
+        for name in neural.NEURONS:
+            expected |= {f"robot/{i}/neurons/{name}", f"robot/{i}/neurons/{name}/threshold"}
+    expected |= {f"robot/{ROBOT}/layers/{name}" for name in neural.kernels.LAYER_NAMES}
+    assert expected <= set(data), sorted(expected - set(data))
+    assert not any(p.startswith("robot/0/layers") for p in data)
+
+
+def test_camera_images_are_the_rendered_views(logged):
+    _, data, result, seen = logged
+    for i in range(CONFIG.robots):
+        logged_images = images(data, f"robot/{i}/camera")
+        assert sorted(logged_images) == list(range(0, result.frames, EVERY))
+        for f, image in logged_images.items():
+            np.testing.assert_array_equal(image, seen["views"][f][i])
+
+
+def test_potentials_pattern_state_equal_the_trial_records(logged):
+    _, data, result, _ = logged
+    rec = result.records
+    for i in range(CONFIG.robots):
+        for k, name in enumerate(neural.NEURONS):
+            frames, values = series(data, f"robot/{i}/neurons/{name}")
+            np.testing.assert_array_equal(frames, np.arange(result.frames))
+            np.testing.assert_array_equal(values.astype(np.float32), rec["potentials"][:, i, k])
+            frames, values = series(data, f"robot/{i}/neurons/{name}/threshold")
+            assert frames[0] == 0 and frames[-1] == result.frames - 1
+            assert np.all(values == thresholds_of(CONFIG.vision_params())[k])
+            fired = np.flatnonzero(rec["spikes"][:, i, k])
+            if fired.size:
+                frames, values = series(data, f"robot/{i}/spikes/{name}")
+                np.testing.assert_array_equal(frames, fired)
+                np.testing.assert_array_equal(values, rec["spikes"][fired, i, k])
+        _, pattern = series(data, f"robot/{i}/pattern")
+        np.testing.assert_array_equal(pattern, rec["pattern"][:, i])
+        _, state = series(data, f"robot/{i}/state")
+        np.testing.assert_array_equal(state, rec["state"][:, i])
+
+
+def test_arena_shows_the_poses_the_views_were_rendered_from(logged):
+    _, data, result, seen = logged
+    rows = [(f, c["Points2D:positions"].as_py()) for f, c in data["arena/robots"]
+            if f is not None and "Points2D:positions" in c]
+    assert [f for f, _ in rows] == list(range(result.frames))
+    for f, positions in rows:
+        xy = np.array(positions, np.float32)
+        expected = result.records["poses"][f][:, :2] * np.float32([1, -1])
+        np.testing.assert_allclose(xy, expected, atol=1e-6)
+        np.testing.assert_allclose(xy, seen["poses"][f][:, :2] * [1, -1], atol=1e-6)
+
+
+def test_layer_maps_of_the_chosen_robot(logged):
+    _, data, _, seen = logged
+    for name in neural.kernels.LAYER_NAMES:
+        maps = images(data, f"robot/{ROBOT}/layers/{name}", np.float32)
+        assert sorted(maps) == sorted(seen["layers"])
+        for f, image in maps.items():
+            np.testing.assert_array_equal(image, seen["layers"][f][name])
+
+
+def test_one_log_entry_per_counted_event(logged):
+    _, data, result, _ = logged
+    assert result.events, "the test trial should produce events"
+    rows = [(f, c["TextLog:text"].as_py()[0]) for f, c in data["events"] if "TextLog:text" in c]
+    assert len(rows) == len(result.events) == sum(result.counts.values())
+    assert sorted(f for f, _ in rows) == sorted(e[0] for e in result.events)
+    for event in result.events:
+        text, _ = rerun_log.describe_event(event)
+        assert text in [t for _, t in rows]
+        assert f"robot {event[1]} " in text and event[3] in text
+
+
+def test_config_blueprint_and_static_walls(logged):
+    path, data, _, _ = logged
+    (frame, columns), = data["config"]
+    assert frame is None and f'"seed": {CONFIG.seed}' in columns["TextDocument:text"].as_py()[0]
+    assert all(f is None for f, _ in data["arena/walls"])
+    assert RrdReader(path).blueprints(), "the blueprint travels with the recording"
+
+
+def test_generic_api_for_open_loop_scenes(tmp_path):
+    """One observer, one stimulus disc it does not own, no behaviour states."""
+    path = tmp_path / "open.rrd"
+    walls = np.array([[0, 0, 0.7, 0], [0.7, 0, 0.7, 0.55]])
+    with rerun_log.TrialLogger(path, robot=0, every=2) as log:
+        log.log_static(walls, {"course": "looming"})
+        for f in range(5):
+            pose = np.array([[0.1, 0.2, 0.0]])
+            discs = np.array([[0.1, 0.2, 0.02, 0.3], [0.5 - 0.05 * f, 0.2, 0.02, 0.3]])
+            views = np.full((1, 72, 99), f, np.uint8)
+            log.log_frame(f, f / 30, pose, discs, views, np.full((1, 4), 0.1 * f),
+                          np.zeros((1, 4), int), np.zeros(1, int))
+    data = read_rrd(path)
+    assert "arena/discs" in data and "robot/0/state" not in data
+    assert sorted(images(data, "robot/0/camera")) == [0, 2, 4]
+    discs = [np.array(c["Points2D:positions"].as_py()) for f, c in data["arena/discs"]
+             if f is not None]
+    assert len(discs) == 5 and np.allclose(discs[4], [[0.3, -0.2]])
+
+
+@pytest.mark.parametrize("kwargs, needle", [
+    (dict(path="x.txt"), "x.txt"),
+    (dict(robot=3), "--rerun-robot"),
+    (dict(every=0), "--rerun-every"),
+])
+def test_bad_input_is_a_clear_error(tmp_path, kwargs, needle):
+    kwargs = {"path": tmp_path / "x.rrd", **kwargs}
+    with pytest.raises(ValueError, match=needle):
+        rerun_log.trial_observer(kwargs.pop("path"), CONFIG, **kwargs)
+
+
+def test_without_rerun_nothing_is_imported(tmp_path):
+    argv = ["arena", "--robots", "2", "--minutes", "0.01", "--out", str(tmp_path)]
+    code = (f"import sys; from runs.cli import main; assert main({argv!r}) == 0; "
+            "assert 'rerun' not in sys.modules, 'rerun imported'")
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
