@@ -281,6 +281,12 @@ class VisionParams:
         _check("fps", self.fps, 1.0, 10_000.0)
 
     @property
+    def spike_thresholds(self) -> tuple[float, float, float, float]:
+        """T_sp on each potential's own axis, columns as NEURONS: DSN-L fires below -T."""
+        return (self.lgmd1.threshold, self.lgmd2.threshold,
+                self.dsn.threshold, -self.dsn.threshold)
+
+    @property
     def frame_interval_ms(self) -> float:
         return 1000.0 / self.fps
 

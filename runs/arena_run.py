@@ -47,11 +47,11 @@ def write_frames(path, result: TrialResult) -> None:
     pq.write_table(pa.table(columns), path, compression="zstd")
 
 
-def run_arena(config: TrialConfig, out_dir, frames=True, observer=None) -> dict:
+def run_arena(config: TrialConfig, out_dir, frames=True, observer=None, layers_of=None) -> dict:
     """Run one trial; write summary.json, events.csv and (``frames``) frames.parquet."""
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    result = run_trial(config, records=frames, observer=observer)
+    result = run_trial(config, records=frames, observer=observer, layers_of=layers_of)
     summary = result.summary()
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
     write_events(out_dir / "events.csv", result.events)

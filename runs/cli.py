@@ -62,7 +62,7 @@ def _cmd_demo(args) -> int:
     from runs import demo
 
     with _observed(args, demo.DEMO) as observer:
-        demo.run_demo(args.out, observer=observer)
+        demo.run_demo(args.out, observer=observer, layers_of=_layers_of(args))
     return 0
 
 
@@ -99,6 +99,11 @@ def _observed(args, config):
         for part in parts:
             part.close()
     print("wrote " + " and ".join(path for path in (args.rerun, args.video) if path))
+
+
+def _layers_of(args):
+    """The robot whose layer maps a Rerun recording shows, or None."""
+    return args.rerun_robot if args.rerun else None
 
 
 def _observer_arguments(parser) -> None:
@@ -157,7 +162,8 @@ def _cmd_arena(args) -> int:
     fields, _ = _settings(args)
     config = trial_config(**fields)
     with _observed(args, config) as observer:
-        summary = run_arena(config, args.out, frames=not args.no_frames, observer=observer)
+        summary = run_arena(config, args.out, frames=not args.no_frames, observer=observer,
+                            layers_of=_layers_of(args))
     _print_summary(summary)
     print(f"wrote {args.out}/summary.json and {args.out}/events.csv"
           + ("" if args.no_frames else f" and {args.out}/frames.parquet"))

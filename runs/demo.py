@@ -13,10 +13,10 @@ __all__ = ["DEMO", "run_demo"]
 DEMO = TrialConfig(model="lgmds+dsns", robots=4, speed_cm_s=10.0, minutes=2.0, seed=1)
 
 
-def run_demo(out="out/demo", observer=None) -> dict:
+def run_demo(out="out/demo", observer=None, layers_of=None) -> dict:
     """Run DEMO into ``out``; ``observer(trial)`` is called after every frame (as in run_trial)."""
     out = pathlib.Path(out)
-    summary = run_arena(DEMO, out, observer=observer)
+    summary = run_arena(DEMO, out, observer=observer, layers_of=layers_of)
     counts = ", ".join(f"{k} {v}" for k, v in summary["counts"].items())
 
     def pct(x):

@@ -16,6 +16,7 @@ repeat r is the same whatever the number of repeats.
 from __future__ import annotations
 
 import csv
+import contextlib
 import math
 import pathlib
 import time
@@ -239,8 +240,12 @@ def _noise_keys(entropy, repeats) -> list[int]:
     return keys
 
 
-def _simulate(scene, label, speed_cm_s, heading, xy, frames, params, entropy, seed) -> Course:
-    """Render every frame of every repeat and run the vision system on them."""
+def _simulate(scene, label, speed_cm_s, heading, xy, frames, params, entropy, seed,
+              hook=None) -> Course:
+    """Render every frame of every repeat and run the vision system on them.
+
+    ``hook`` (a :class:`CourseRecorder`) sees repeat 0 of every frame.
+    """
     repeats, total = xy.shape[:2]
     cam = render.Camera(noise_std=scene.camera_noise)
     walls = np.ascontiguousarray(arena.arena_walls(scene.arena_width_m, scene.arena_height_m))
@@ -263,9 +268,14 @@ def _simulate(scene, label, speed_cm_s, heading, xy, frames, params, entropy, se
             discs[1, :2] = xy[r, f]
             views[r] = render.render_views(cam, pose, discs, walls, own,
                                            noise_key=keys[r] + f, **options)[0]
-        out = vision.step(views)
+        out = vision.step(views, record=0 if hook is not None and hook.wants_layers(f) else None)
+        if hook is not None:
+            discs[1, :2] = xy[0, f]
+            hook.frame(f, pose, discs, views, out)
         potentials[:, f], spikes[:, f] = out.potentials, out.spikes
         pattern[:, f], collision[:, f] = out.pattern, out.collision
+    if hook is not None:
+        hook.end(f"{label}, {speed_cm_s:g} cm/s", total)
     gap = np.linalg.norm(xy - scene.observer_xy, axis=-1) - 2.0 * scene.robot_radius_m
     return Course(label=label, speed_cm_s=speed_cm_s, observer_pose=pose[0].copy(),
                   stimulus_xy=xy, frames=frames, potentials=potentials, spikes=spikes,
@@ -277,7 +287,7 @@ def _speed_key(speed_cm_s) -> int:
 
 
 def run_course(pattern, speed_cm_s, repeats=1, seed=0, model="lgmds+dsns",
-               scene: Scene | None = None) -> Course:
+               scene: Scene | None = None, hook=None) -> Course:
     """One open-loop course (``looming``, ``recession``, ``right``, ``left``), all repeats.
 
     The observer sits at ``scene.observer_*`` facing +x; ``right`` moves the
@@ -292,10 +302,10 @@ def run_course(pattern, speed_cm_s, repeats=1, seed=0, model="lgmds+dsns",
     starts, ends = _straight_paths(scene, pattern, repeats, rng)
     local, frames = _sample_path(starts, ends, speed, scene.fps)
     xy = local + scene.observer_xy  # the observer faces +x: its frame is the arena's, shifted
-    return _simulate(scene, pattern, speed, 0.0, xy, frames, params, entropy, seed)
+    return _simulate(scene, pattern, speed, 0.0, xy, frames, params, entropy, seed, hook)
 
 
-def _angular_course(scene, angle_deg, speed, repeats, seed, params) -> Course:
+def _angular_course(scene, angle_deg, speed, repeats, seed, params, hook=None) -> Course:
     """The stimulus drives along +x toward the observer, which is turned by -angle.
 
     Turning the observer instead of the path keeps a 45 cm run inside the
@@ -312,22 +322,22 @@ def _angular_course(scene, angle_deg, speed, repeats, seed, params) -> Course:
     xy = local + scene.observer_xy  # world frame: along +x from the observer
     heading = -math.radians(angle_deg)
     return _simulate(scene, f"angular {angle_deg:+d}", speed, heading, xy, frames, params,
-                     entropy, seed)
+                     entropy, seed, hook)
 
 
 def openloop_grid(patterns=PATTERNS, speeds=GRID_SPEEDS_CM_S, repeats=10, seed=0,
-                  model="lgmds+dsns", scene: Scene | None = None) -> dict:
+                  model="lgmds+dsns", scene: Scene | None = None, hook=None) -> dict:
     """Fig. 5: ``{(pattern, speed_cm_s): Course}`` over every pattern and speed."""
     for p in patterns:
         _check_pattern(p)
     for s in speeds:
         _check_speed(s)
-    return {(p, float(s)): run_course(p, s, repeats, seed, model, scene)
+    return {(p, float(s)): run_course(p, s, repeats, seed, model, scene, hook)
             for s in speeds for p in patterns}
 
 
 def angular_sweep(angles_deg=ANGLES_DEG, speed_cm_s=DEFAULT_SPEED_CM_S, repeats=10, seed=0,
-                  model="lgmds+dsns", scene: Scene | None = None) -> dict:
+                  model="lgmds+dsns", scene: Scene | None = None, hook=None) -> dict:
     """Fig. 6: ``{angle_deg: Course}``, straight approaches from each angle off the axis.
 
     Positive angles come from the observer's left (counter-clockwise of its heading).
@@ -338,7 +348,7 @@ def angular_sweep(angles_deg=ANGLES_DEG, speed_cm_s=DEFAULT_SPEED_CM_S, repeats=
     for a in angles_deg:
         if isinstance(a, bool) or not isinstance(a, (int, np.integer)) or not -90 < a < 90:
             raise ValueError(f"angles must be whole degrees in (-90, 90), got {a!r}")
-    return {int(a): _angular_course(scene, int(a), speed, repeats, seed, params)
+    return {int(a): _angular_course(scene, int(a), speed, repeats, seed, params, hook)
             for a in angles_deg}
 
 
@@ -393,7 +403,8 @@ def _run_single(args, scene, out) -> list:
     from runs.plots import plot_potentials, plot_spike_boxes
 
     speed = DEFAULT_SPEED_CM_S if args.speed is None else args.speed
-    course = run_course(args.pattern, speed, args.repeats, args.seed, args.model, scene)
+    with _recorder(args, scene) as hook:
+        course = run_course(args.pattern, speed, args.repeats, args.seed, args.model, scene, hook)
     n = int(course.frames[0])
     write_course_csv(out / "course.csv", course)
     plot_potentials(out / "course.png", course.potentials[0, :n], course.spikes[0, :n],
@@ -410,7 +421,9 @@ def _run_single(args, scene, out) -> list:
 def _run_all(args, scene, out) -> list:
     from runs.plots import plot_potential_grid, plot_spike_grid
 
-    grid = openloop_grid(PATTERNS, GRID_SPEEDS_CM_S, args.repeats, args.seed, args.model, scene)
+    with _recorder(args, scene) as hook:
+        grid = openloop_grid(PATTERNS, GRID_SPEEDS_CM_S, args.repeats, args.seed, args.model,
+                             scene, hook)
     rows = (row for (p, s), c in grid.items() for row in _count_rows((p, f"{s:g}"), c))
     _write_rows(out / "spikes.csv", ("pattern", "speed_cm_s", "repeat", *neural.NEURONS), rows)
     plot_spike_grid(out / "fig5.png", {k: c.counts for k, c in grid.items()},
@@ -454,7 +467,9 @@ def _cmd_angular(args) -> int:
         scene = _checked_args(args)
     except ValueError as error:
         raise UserError(str(error)) from None
-    sweep = angular_sweep(ANGLES_DEG, args.speed, args.repeats, args.seed, args.model, scene)
+    with _recorder(args, scene) as hook:
+        sweep = angular_sweep(ANGLES_DEG, args.speed, args.repeats, args.seed, args.model,
+                              scene, hook)
     out.mkdir(parents=True, exist_ok=True)
     rows = (row for a, c in sweep.items() for row in _count_rows((a,), c))
     _write_rows(out / "angular.csv", ("angle_deg", "repeat", *neural.NEURONS), rows)
@@ -479,6 +494,32 @@ def _common(parser) -> None:
                         help="gap between the shells where approaches stop and recessions "
                              "start, cm (default: %(default)g)")
     parser.add_argument("--out", required=True, help="output folder")
+    parser.add_argument("--rerun", metavar="FILE.rrd",
+                        help="record repeat 0 of every course for the Rerun viewer")
+    parser.add_argument("--rerun-every", dest="rerun_every", type=int, default=1, metavar="K",
+                        help="log images every K-th frame; scalars every frame (default 1)")
+
+
+@contextlib.contextmanager
+def _recorder(args, scene):
+    """The --rerun hook (repeat 0 of each course), or None; closed at the end."""
+    if not args.rerun:
+        yield None
+        return
+    from runs.rerun_log import course_recorder
+
+    walls = np.ascontiguousarray(arena.arena_walls(scene.arena_width_m, scene.arena_height_m))
+    config = {k: v for k, v in vars(args).items() if k != "run"}
+    try:
+        hook = course_recorder(args.rerun, walls, config, _vision_params(args.model, scene.fps),
+                               every=args.rerun_every)
+    except ValueError as error:
+        raise UserError(str(error)) from None
+    try:
+        yield hook
+    finally:
+        hook.close()
+        print(f"wrote {args.rerun}")
 
 
 def register(subparsers) -> None:

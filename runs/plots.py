@@ -34,8 +34,7 @@ def plot_potentials(path, potentials, spikes, params, title="", fps=None) -> Non
 
     fps = fps or params.fps
     t = np.arange(len(potentials)) / fps
-    thresholds = (params.lgmd1.threshold, params.lgmd2.threshold,
-                  params.dsn.threshold, -params.dsn.threshold)
+    thresholds = params.spike_thresholds
     limits = ((0.45, 1.02), (0.45, 1.02), (-0.02, 1.02), (-1.02, 0.02))
     fig, axes = figure(4, 1, figsize=(8, 8), sharex=True)
     for k, ax in enumerate(axes):
@@ -55,12 +54,6 @@ def plot_potentials(path, potentials, spikes, params, title="", fps=None) -> Non
 _POTENTIAL_LIMITS = ((0.45, 1.02), (0.45, 1.02), (-0.02, 1.02), (-1.02, 0.02))
 
 
-def _thresholds(params):
-    """Spiking thresholds on each neuron's potential axis (DSN-L's is negative)."""
-    return (params.lgmd1.threshold, params.lgmd2.threshold,
-            params.dsn.threshold, -params.dsn.threshold)
-
-
 def plot_potential_grid(path, courses, params, fps=None) -> None:
     """Fig. 4 laid out as in the paper: one column a course, one row a neuron.
 
@@ -78,7 +71,7 @@ def plot_potential_grid(path, courses, params, fps=None) -> None:
         for k in range(4):
             ax = axes[k, j]
             ax.plot(t, potentials[:, k], color=NEURON_COLORS[k], lw=1.0)
-            ax.axhline(_thresholds(params)[k], ls="--", color="k", lw=0.8)
+            ax.axhline(params.spike_thresholds[k], ls="--", color="k", lw=0.8)
             fired = spikes[:, k] > 0
             ax.plot(t[fired], np.full(fired.sum(), _POTENTIAL_LIMITS[k][1] - 0.04), "|",
                     color="k", ms=5)

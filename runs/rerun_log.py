@@ -32,7 +32,6 @@ times the trial itself.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import pathlib
@@ -44,7 +43,7 @@ import rerun.blueprint as rrb
 import arena
 import neural
 import render
-from runs.trial_video import STATE_COLORS_RGB, thresholds_of
+from runs.trial_video import STATE_COLORS_RGB
 
 __all__ = ["TrialLogger", "blueprint", "describe_event", "observer_for", "trial_observer"]
 
@@ -303,10 +302,13 @@ class TrialLogger:
         self._last_thresholds = (int(frame), float(t), values)
 
     def _add_event(self, event):
-        text, level = describe_event(tuple(event))
+        self.log_text(int(event[0]), *describe_event(tuple(event)))
+
+    def log_text(self, frame: int, text: str, level: str = "INFO") -> None:
+        """A line of the ``events`` log at ``frame``."""
         frames, times, texts, levels = self._events
-        frames.append(int(event[0]))
-        times.append(event[0] / self.fps)
+        frames.append(int(frame))
+        times.append(frame / self.fps)
         texts.append(text)
         levels.append(level)
 
@@ -414,52 +416,22 @@ def _flip(xy):
     return out
 
 
-class _LayerTap:
-    """The chosen robot's layer maps, without recording them in the trial's own step.
-
-    A one-robot copy of the trial's vision system: its state is copied from
-    the trial's after a frame whose successor logs images, and stepped on
-    that successor's view with ``record=0``. The trial itself pays nothing
-    on the other frames. Its potentials must match the trial's, bit for bit.
-    """
-
-    def __init__(self, vision: neural.VisionSystem, robot: int):
-        self.robot = robot
-        self.vision = neural.VisionSystem(vision.params, 1, vision.height, vision.width)
-
-    def sync(self, vision: neural.VisionSystem) -> None:
-        n, r = vision.n_robots, self.robot
-        for field in dataclasses.fields(vision.state):
-            source = getattr(vision.state, field.name)
-            target = getattr(self.vision.state, field.name)
-            # per-robot arrays lead with the robot axis; the ring position is shared
-            target[...] = source[r:r + 1] if source.shape[0] == n else source
-
-    def layers(self, views, potentials) -> dict:
-        out = self.vision.step(views[self.robot:self.robot + 1], record=0)
-        if not np.array_equal(out.potentials[0], potentials[self.robot]):
-            raise RuntimeError("layer tap diverged from the trial's vision system")
-        return out.layers
-
-
 class _TrialObserver:
     """``run_trial``'s observer feeding a :class:`TrialLogger`; ``close()`` closes it."""
 
     def __init__(self, logger: TrialLogger):
         self.logger = logger
-        self._tap = None
         self._thresholds = None
 
     def __call__(self, trial) -> None:
         log, f = self.logger, trial.frame - 1
-        if self._tap is None:
+        if self._thresholds is None:
             log.log_static(trial.walls, trial.config.to_dict())
-            self._tap = _LayerTap(trial.vision, log.robot)
-            self._thresholds = thresholds_of(trial.vision.params)
+            self._thresholds = np.array(trial.vision.params.spike_thresholds)
         out = trial.out
-        layers = self._tap.layers(trial.views, out.potentials) if log.wants_images(f) else None
-        if log.wants_images(f + 1):
-            self._tap.sync(trial.vision)
+        layers = out.layers if log.wants_images(f) else None
+        # the vision system copies the maps only on the frames that log images
+        trial.record = log.robot if log.wants_images(f + 1) else None
         # the views were rendered from the poses before this frame's physics step
         log.log_frame(f, f / trial.config.fps, trial.world.previous_poses(), trial.discs,
                       trial.views, out.potentials, out.spikes, out.pattern,
@@ -476,7 +448,11 @@ def observer_for(logger: TrialLogger) -> _TrialObserver:
 
 
 def trial_observer(path, config, robot: int = 0, every: int = 1) -> _TrialObserver:
-    """The ``--rerun`` observer of a trial of ``config`` (checks robot and K first)."""
+    """The ``--rerun`` observer of a trial of ``config`` (checks robot and K first).
+
+    Run the trial with ``layers_of=robot`` so that frame 0 carries layer maps
+    too; the observer then asks for them only on the frames that log images.
+    """
     if isinstance(robot, bool) or not isinstance(robot, int) or not 0 <= robot < config.robots:
         raise ValueError(f"the chosen robot (--rerun-robot) must be in [0, {config.robots}), "
                          f"got {robot!r}")
@@ -485,3 +461,47 @@ def trial_observer(path, config, robot: int = 0, every: int = 1) -> _TrialObserv
     logger = TrialLogger(path, robot=robot, every=every, fps=config.fps,
                          camera=render.Camera(noise_std=config.camera_noise))
     return observer_for(logger)
+
+
+class CourseRecorder:
+    """Repeat 0 of open-loop courses, one after another on the ``frame`` timeline.
+
+    The hook of ``runs.openloop`` (``hook=``): the observer is robot 0 and the
+    stimulus robot an extra disc; each course's start is an ``events`` line.
+    """
+
+    def __init__(self, logger: TrialLogger, walls, config: dict, thresholds):
+        self.logger = logger
+        self.offset = 0
+        self._thresholds = np.asarray(thresholds, np.float64)
+        self._pending = True
+        logger.log_static(walls, config)
+
+    def wants_layers(self, f: int) -> bool:
+        return self.logger.wants_images(self.offset + f)
+
+    def frame(self, f, pose, discs, views, out) -> None:
+        frame = self.offset + f
+        if self._pending:
+            self._pending = False
+            self._start = frame
+        self.logger.log_frame(frame, frame / self.logger.fps, pose, discs, views[:1],
+                              out.potentials[:1], out.spikes[:1], out.pattern[:1],
+                              thresholds=self._thresholds,
+                              layers=out.layers, own=np.zeros(1, np.int64))
+
+    def end(self, label: str, frames: int) -> None:
+        self.logger.log_text(self.offset, f"course: {label} ({frames} frames)")
+        self.offset += frames
+        self._pending = True
+
+    def close(self) -> None:
+        self.logger.close()
+
+
+def course_recorder(path, walls, config: dict, params, every: int = 1) -> CourseRecorder:
+    """The ``--rerun`` hook of ``synvis openloop`` / ``angular``."""
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ValueError(f"--rerun-every must be an int >= 1, got {every!r}")
+    logger = TrialLogger(path, robot=0, every=every, fps=params.fps)
+    return CourseRecorder(logger, walls, config, params.spike_thresholds)

@@ -179,6 +179,7 @@ class Trial:
             texture=c.texture, texture_period_m=c.texture_period_m, texture_seed=c.seed,
             wall_dark=c.wall_dark, wall_light=c.wall_light))
         self.frame = 0
+        self.record = None  # robot whose layer maps the coming frames' outputs carry
         self.views = None
         self.out = None
         self.events = []
@@ -192,9 +193,9 @@ class Trial:
                                          noise_key=key, **self.render_options)
         return self.views
 
-    def see(self, record: int | None = None) -> neural.VisionOutput:
-        """The vision system on the views (one call)."""
-        self.out = self.vision.step(self.views, record=record)
+    def see(self) -> neural.VisionOutput:
+        """The vision system on the views (one call); layer maps of ``self.record``."""
+        self.out = self.vision.step(self.views, record=self.record)
         return self.out
 
     def control(self) -> None:
@@ -215,10 +216,10 @@ class Trial:
     #: The parts of a frame, in order (benchmarks time them one by one).
     PARTS = ("render", "see", "control", "physics", "count")
 
-    def step(self, record: int | None = None) -> list:
+    def step(self) -> list:
         """One frame; returns the events it produced."""
         self.render()
-        self.see(record)
+        self.see()
         self.control()
         self.physics()
         return self.count()
@@ -230,9 +231,11 @@ def run_trial(config: TrialConfig, records: bool = False, observer=None,
 
     ``observer(trial)`` is called after every frame (``trial.out``,
     ``trial.views``, ``trial.events`` hold that frame); ``layers_of`` names
-    a robot whose layer maps ``trial.out.layers`` then carries.
+    a robot whose layer maps ``trial.out.layers`` then carries (an observer
+    may change ``trial.record`` to choose for the frames that follow).
     """
     trial = Trial(config)
+    trial.record = layers_of
     n, frames = config.robots, config.frames
     rec = None
     if records:
@@ -248,7 +251,7 @@ def run_trial(config: TrialConfig, records: bool = False, observer=None,
     for f in range(frames):
         if rec is not None:
             rec["poses"][f] = trial.world.poses()
-        trial.step(record=layers_of)
+        trial.step()
         if rec is not None:
             out = trial.out
             rec["potentials"][f] = out.potentials

@@ -23,7 +23,7 @@ import neural
 import render
 
 __all__ = ["STATE_COLORS_RGB", "TrialVideo", "caption_of", "observer_for", "state_colors_bgr",
-           "thresholds_of", "trial_observer"]
+           "trial_observer"]
 
 #: Behaviour state -> RGB, by ``arena.STATE_NAMES``: wandering green,
 #: tracking blue, avoiding red (the Rerun recording uses the same colours).
@@ -38,12 +38,6 @@ _GAP_PX = 10
 
 def _even(value: int) -> int:
     return value + (value % 2)
-
-
-def thresholds_of(params: neural.VisionParams) -> np.ndarray:
-    """(4,) spiking thresholds in the column order of ``neural.NEURONS``."""
-    return np.array([params.lgmd1.threshold, params.lgmd2.threshold,
-                     params.dsn.threshold, params.dsn.threshold])
 
 
 def state_colors_bgr(states, n) -> np.ndarray:
@@ -172,7 +166,7 @@ def caption_of(trial, robot) -> list[str]:
     lines = [f"frame {f}  t = {f / trial.config.fps:.2f} s",
              f"robot {robot}: {arena.STATE_NAMES[state]}",
              f"pattern: {arena.PATTERN_NAMES[pattern]}"]
-    thresholds = thresholds_of(trial.vision.params)
+    thresholds = trial.vision.params.spike_thresholds
     for k, name in enumerate(neural.NEURONS):
         spike = " spike" if out.spikes[robot, k] else ""
         lines.append(f"{name:6s} {out.potentials[robot, k]:.3f} / {thresholds[k]:.2f}{spike}")

@@ -13,7 +13,6 @@ from rerun.chunk import RrdReader  # noqa: E402
 import neural  # noqa: E402
 from runs import rerun_log  # noqa: E402
 from runs.trial import TrialConfig, run_trial  # noqa: E402
-from runs.trial_video import thresholds_of  # noqa: E402
 
 CONFIG = TrialConfig(minutes=0.1, robots=3, speed_cm_s=10.0, seed=3)
 EVERY = 4
@@ -67,7 +66,7 @@ def logged(tmp_path_factory):
         seen["poses"].append(trial.world.previous_poses())
         rerun_observer(trial)
 
-    result = run_trial(CONFIG, records=True, observer=observer)
+    result = run_trial(CONFIG, records=True, observer=observer, layers_of=ROBOT)
     rerun_observer.close()
 
     def capture_layers(trial):
@@ -111,7 +110,7 @@ def test_potentials_pattern_state_equal_the_trial_records(logged):
             np.testing.assert_array_equal(values.astype(np.float32), rec["potentials"][:, i, k])
             frames, values = series(data, f"robot/{i}/neurons/{name}/threshold")
             assert frames[0] == 0 and frames[-1] == result.frames - 1
-            assert np.all(values == thresholds_of(CONFIG.vision_params())[k])
+            assert np.all(values == CONFIG.vision_params().spike_thresholds[k])
             fired = np.flatnonzero(rec["spikes"][:, i, k])
             if fired.size:
                 frames, values = series(data, f"robot/{i}/spikes/{name}")
@@ -200,3 +199,23 @@ def test_without_rerun_nothing_is_imported(tmp_path):
     code = (f"import sys; from runs.cli import main; assert main({argv!r}) == 0; "
             "assert 'rerun' not in sys.modules, 'rerun imported'")
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
+
+
+def test_openloop_recording_holds_repeat_0_of_each_course(tmp_path):
+    from runs import openloop
+    from runs.cli import main
+
+    path = tmp_path / "ol.rrd"
+    assert main(["openloop", "--pattern", "right", "--speed", "15", "--repeats", "2",
+                 "--out", str(tmp_path / "o"), "--rerun", str(path), "--rerun-every", "3"]) == 0
+    course = openloop.run_course("right", 15.0, repeats=2, seed=0)
+    n = int(course.frames.max())
+    data = read_rrd(path)
+    assert {"robot/0/camera", "robot/0/neurons/DSN-R", "robot/0/layers/dsn", "events",
+            "arena/walls"} <= set(data)
+    frames, values = series(data, "robot/0/neurons/DSN-R")
+    np.testing.assert_array_equal(frames, np.arange(n))
+    np.testing.assert_array_equal(values, course.potentials[0, :n, 2])
+    assert sorted(images(data, "robot/0/camera")) == list(range(0, n, 3))
+    texts = [c["TextLog:text"].as_py()[0] for _, c in data["events"] if "TextLog:text" in c]
+    assert any("course: right, 15 cm/s" in t for t in texts)
