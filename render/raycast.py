@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from render.hashing import gauss_like, hash3
+from render.hashing import _splitmix, gauss_like
 from render.texture import CHECKERS, RANDOM, cell_is_light, random_gray, wall_cell
 
 __all__ = ["EDGE_UNITS", "LEVEL_UNITS", "render_kernel"]
@@ -190,6 +190,8 @@ def _write_view(out, i, diff, empty, rays, noise_std, noise_key):
     shift = _log2_exact(units)
     scale = 1.0 / units
     total = np.zeros(width, dtype=np.int32)
+    # hash3(key, i, pixel) with its pixel-independent rounds taken out of the loop
+    view_key = _splitmix(_splitmix(noise_key) ^ np.uint64(i))
     for r in range(height):
         for c in range(width):
             total[c] += diff[r, c]
@@ -198,9 +200,7 @@ def _write_view(out, i, diff, empty, rays, noise_std, noise_key):
         if noise_std > 0.0:
             for c in range(width):
                 x = (base + total[c]) * scale
-                x += noise_std * gauss_like(
-                    hash3(noise_key, np.uint64(i), np.uint64(r * width + c))
-                )
+                x += noise_std * gauss_like(_splitmix(view_key ^ np.uint64(r * width + c)))
                 out[i, r, c] = np.uint8(math.floor(min(max(x, 0.0), 255.0) + 0.5))
         elif shift >= 0:
             # equal to the float rounding below when units is a power of two, and vectorises

@@ -213,22 +213,30 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
         trial = Trial(config)
         for _ in range(30):  # compile / load caches, leave the start-up transient
             trial.step()
-        t0 = time.perf_counter()
-        for _ in range(frames):
-            trial.step()
-        loop = (time.perf_counter() - t0) / frames
+        block = max(1, frames // 4)
+        loop = float("inf")
+        for _ in range(4):  # the best block: least disturbed by the rest of the machine
+            t0 = time.perf_counter()
+            for _ in range(block):
+                trial.step()
+            loop = min(loop, (time.perf_counter() - t0) / block)
         totals = dict.fromkeys(LOOP_PARTS, 0.0)
         timed = sum(_timed_frame(trial, totals) for _ in range(frames)) / frames
         split = {part: 1e6 * totals[part] / frames for part in LOOP_PARTS}
-        kernels = {}
-        t0 = time.perf_counter()
-        with kernel_clock(kernels):
-            for _ in range(frames):
-                trial.step()
-        clocked = time.perf_counter() - t0
-        kernel_us = {k: 1e6 * v / frames for k, v in kernels.items()}
+        best = None
+        for _ in range(4):
+            kernels = {}
+            t0 = time.perf_counter()
+            with kernel_clock(kernels):
+                for _ in range(block):
+                    trial.step()
+            clocked = (time.perf_counter() - t0) / block
+            if best is None or clocked < best[0]:
+                best = (clocked, kernels)
+        clocked, kernels = best
+        kernel_us = {k: 1e6 * v / block for k, v in kernels.items()}
         # Python is everything outside the compiled kernels
-        split["glue"] = max(0.0, 1e6 * clocked / frames - sum(kernel_us.values()))
+        split["glue"] = max(0.0, 1e6 * clocked - sum(kernel_us.values()))
         rows.append({
             "n": n,
             "frame_us": 1e6 * loop,
@@ -237,7 +245,7 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
             "hour_seconds": 108_000 * loop,
             "split_us": split,
             "kernel_us": kernel_us,
-            "glue_fraction": split["glue"] / (1e6 * clocked / frames),
+            "glue_fraction": split["glue"] / (1e6 * clocked),
         })
     return rows
 
@@ -264,6 +272,9 @@ def bench_all(seconds=1.0, frames=600, plot=None) -> dict:
     result["render_sizes"] = bench_render_sizes((4,), SIZES[1:], seconds)
     result["loop"] = bench_loop(COUNTS, frames)
     result["peak_memory_mb"] = {"robots_7_trial": peak_memory_mb()}
+    from runs.bench_logging import bench_logging
+
+    result["logging"] = bench_logging()
     if plot:
         plot_bench(result, plot)
         result["plot"] = str(plot)
@@ -301,7 +312,10 @@ def format_all(result) -> str:
     lines += ["", format_render(result["render"] + result["render_sizes"]), "",
               format_loop(result["loop"]), "",
               f"peak memory of one worker (7-robot trial): "
-              f"{result['peak_memory_mb']['robots_7_trial']:.0f} MB"]
+              f"{result['peak_memory_mb']['robots_7_trial']:.0f} MB", ""]
+    from runs.bench_logging import format_logging
+
+    lines.append(format_logging(result["logging"]))
     return "\n".join(lines)
 
 

@@ -44,6 +44,11 @@ def _cmd_bench(args) -> int:
         print(bench.format_all(result), flush=True)
     elif what == "neural":
         result = bench.main_neural(seconds=args.seconds)
+    elif what == "logging":
+        from runs.bench_logging import bench_logging, format_logging
+
+        result = {"logging": bench_logging()}
+        print(format_logging(result["logging"]), flush=True)
     elif what == "render":
         result = {"render": bench.bench_render_sizes(bench.COUNTS, bench.SIZES, args.seconds)}
         print(bench.format_render(result["render"]), flush=True)
@@ -271,7 +276,7 @@ def _parser() -> argparse.ArgumentParser:
 
     bench = sub.add_parser("bench", help="throughput of the kernels")
     bench.add_argument("what", nargs="?", default="all",
-                       choices=("all", "neural", "render", "loop"))
+                       choices=("all", "neural", "render", "loop", "logging"))
     bench.add_argument("--seconds", type=float, default=1.0, help="timing budget per figure")
     bench.add_argument("--frames", type=int, default=600,
                        help="closed-loop frames timed per robot count")
