@@ -28,6 +28,7 @@ import arena
 import neural
 import render
 from runs.errors import UserError
+from runs.trial import TrialConfig
 
 __all__ = [
     "ANGLES_DEG",
@@ -89,15 +90,15 @@ class Scene:
     """Uniform +- jitter of each repeat's start (of its far end, for recession)."""
     crossing_jitter_m: float = 0.02
     """Uniform +- jitter of each repeat's crossing distance."""
-    fps: float = 30.0
-    camera_noise: float = 1.0
+    # the look of the closed-loop arena (runs.trial.TrialConfig's defaults)
+    fps: float = TrialConfig.fps
+    camera_noise: float = TrialConfig.camera_noise
     """Sensor noise, gray levels (standard deviation)."""
-    # the closed-loop defaults of runs.trial.TrialConfig: both see the same arena
-    texture: str = "stripes"
-    texture_period_m: float = 0.04
-    wall_dark: float = 0.6
-    wall_light: float = 0.8
-    robot_gray: float = render.ROBOT_GRAY
+    texture: str = TrialConfig.texture
+    texture_period_m: float = TrialConfig.texture_period_m
+    wall_dark: float = TrialConfig.wall_dark
+    wall_light: float = TrialConfig.wall_light
+    robot_gray: float = TrialConfig.robot_gray
 
     def __post_init__(self):
         for name in ("robot_radius_m", "far_gap_m", "crossing_m", "angular_gap_m", "fps",
