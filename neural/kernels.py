@@ -40,10 +40,10 @@ C_N_SP, C_TURN_GAIN, C_A_TURN, C_MODEL = 25, 26, 27, 28
 N_COEF = 29
 
 # Scratch planes.
-# P (Eq. 1), the horizontal W_e / W_i passes, lateral scratch, F_on, F_off,
-# W_l * D'_on, W_l * D'_off, the two S maps (Eq. 8), the DSN map (Eq. 9).
-S_P, S_HE, S_HI, S_TMP, S_FON, S_FOFF, S_LON, S_LOFF, S_S1, S_S2, S_DSN = range(11)
-N_SCRATCH = 11
+# P (Eq. 1), the horizontal W_e / W_i passes, F_on, F_off, the horizontal
+# halves of W_l * D'_on and * D'_off, the two S maps (Eq. 8), the DSN map (Eq. 9).
+S_P, S_HE, S_HI, S_FON, S_FOFF, S_LON, S_LOFF, S_S1, S_S2, S_DSN = range(10)
+N_SCRATCH = 10
 
 ONE_BELOW = math.nextafter(1.0, 0.0)
 MAX_SPIKES = 10_000
@@ -216,8 +216,11 @@ def _lamina_rows(sc, ke, ki, w_inh, adapt, a_rise, a_decay, pe, pi):
 
 
 @kernel
-def _lateral(src, dst, tmp, pad):
-    """dst = src * W_l with W_l = 0.5 v v^T - 0.5 delta, v = (0.5, 1, 0.5)."""
+def _lateral_rows(src, tmp, pad):
+    """The horizontal half of src * W_l, W_l = 0.5 v v^T - 0.5 delta, v = (0.5, 1, 0.5).
+
+    The vertical half and the centre term are folded into :func:`_lgmd_rows`.
+    """
     h, w = src.shape
     half = np.float32(0.5)
     for y in range(h):
@@ -225,14 +228,6 @@ def _lateral(src, dst, tmp, pad):
             pad[x + 1] = src[y, x]
         for x in range(w):
             tmp[y, x] = half * pad[x] + pad[x + 1] + half * pad[x + 2]
-    for y in range(h):
-        up = max(y - 1, 0)
-        down = min(y + 1, h - 1)
-        g_up = half if y > 0 else np.float32(0.0)
-        g_down = half if y < h - 1 else np.float32(0.0)
-        for x in range(w):
-            v = tmp[y, x] + g_up * tmp[up, x] + g_down * tmp[down, x]
-            dst[y, x] = half * (v - src[y, x])
 
 
 @kernel
@@ -267,17 +262,27 @@ def _lgmd_rows(sc, delay, w1, w2, c, g_delay):
     t1on, t1off, t1x = c[C_L1], c[C_L1 + 1], c[C_L1 + 2]
     t2on, t2off, t2x = c[C_L2], c[C_L2 + 1], c[C_L2 + 2]
     zero = np.float32(0.0)
+    half = np.float32(0.5)
     sum1 = 0.0
     sum2 = 0.0
     for y in range(h):
+        # the vertical half of W_l on the horizontal passes in S_LON / S_LOFF
+        up, down = max(y - 1, 0), min(y + 1, h - 1)
+        g_up = half if y > 0 else zero
+        g_down = half if y < h - 1 else zero
         # float32 row sums (vectorised), float64 across rows
         row1 = np.float32(0.0)
         row2 = np.float32(0.0)
         for x in range(w):
             f_on = sc[S_FON, y, x]
             f_off = sc[S_FOFF, y, x]
-            s_on = max(f_on - w1 * sc[S_LON, y, x], zero)
-            s_off = max(sc[S_LOFF, y, x] - w2 * f_off, zero)
+            # W_l * D' (Eq. 7), read before D' takes in F(t) below
+            l_on = half * (sc[S_LON, y, x] + g_up * sc[S_LON, up, x]
+                           + g_down * sc[S_LON, down, x] - delay[0, y, x])
+            l_off = half * (sc[S_LOFF, y, x] + g_up * sc[S_LOFF, up, x]
+                            + g_down * sc[S_LOFF, down, x] - delay[1, y, x])
+            s_on = max(f_on - w1 * l_on, zero)
+            s_off = max(l_off - w2 * f_off, zero)
             s1 = t1on * s_on + t1off * s_off + t1x * s_on * s_off
             s2 = t2on * s_on + t2off * s_off + t2x * s_on * s_off
             sc[S_S1, y, x] = s1
@@ -373,8 +378,8 @@ def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, tu
         _horizontal(sc[S_P], ke, ki, pad_e, pad_i, sc[S_HE], sc[S_HI])
         primed[r] = True
         _lamina_rows(sc, ke, ki, w_inh, adapt[r], a_rise, a_decay, pe, pi)
-        _lateral(delay[r, 0], sc[S_LON], sc[S_TMP], pad_l)
-        _lateral(delay[r, 1], sc[S_LOFF], sc[S_TMP], pad_l)
+        _lateral_rows(delay[r, 0], sc[S_LON], pad_l)
+        _lateral_rows(delay[r, 1], sc[S_LOFF], pad_l)
         sum_dsn = _dsn_map(sc, delay[r, 0], delay[r, 1], offsets)
         sum1, sum2 = _lgmd_rows(sc, delay[r], np.float32(c[C_W1]), np.float32(c[C_W2]),
                                 c32, g_delay)

@@ -98,7 +98,9 @@ def run_trials(configs, out_dir, workers=None, scheduler=None, resume=False) -> 
         bar.update(len(configs) - len(todo))
         if todo:
             with executor(workers, scheduler) as pool:
-                futures = {pool.submit(run_one, c.to_dict()): c for c in todo}
+                # longest first, so that no worker is left with a long trial at the end
+                order = sorted(todo, key=lambda c: -c.robots * c.frames)
+                futures = {pool.submit(run_one, c.to_dict()): c for c in order}
                 for future in cf.as_completed(futures):
                     config = futures[future]
                     summary = future.result()
