@@ -282,7 +282,7 @@ def bench_all(seconds=1.0, frames=600, plot=None) -> dict:
 
 
 def format_render(rows) -> str:
-    lines = ["renderer (one core), robot-frames per second"]
+    lines = ["renderer (one core, no sensor noise), robot-frames per second"]
     for row in rows:
         lines.append(f"  {row['n']:>3} robots {row['width']:>4}x{row['height']:<4} "
                      f"{row['robot_frames_per_s']:>12,.0f}")
