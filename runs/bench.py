@@ -146,13 +146,12 @@ def bench_render_sizes(counts=COUNTS, sizes=((99, 72),), seconds=1.0) -> list[di
 def _timed_frame(trial, totals):
     """One closed-loop frame, its parts (Trial.PARTS) timed one by one."""
     clock = time.perf_counter
-    start = last = clock()
+    last = clock()
     for part in trial.PARTS:
         getattr(trial, part)()
         now = clock()
         totals[part] += now - last
         last = now
-    return last - start
 
 
 #: The compiled work of a frame: numba kernels and Chipmunk's solver, by the
@@ -201,9 +200,10 @@ def kernel_clock(totals):
 def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
     """The whole closed loop per robot count: throughput, real-time factor, per-frame split.
 
-    Two passes over the same number of frames: one untimed-inside (Trial.step,
-    the loop as trials run it) for the throughput, one with every part timed
-    for the split; 'glue' is the instrumented frame minus its parts.
+    Three passes of ``frames`` frames: the loop as trials run it (best of four
+    blocks) for the throughput; every part of a frame (Trial.PARTS) timed for
+    the split; and the compiled kernels clocked (``kernel_clock``), 'glue'
+    being the frame minus its kernels: the Python around them.
     """
     from runs.trial import Trial, TrialConfig
 
@@ -221,7 +221,8 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
                 trial.step()
             loop = min(loop, (time.perf_counter() - t0) / block)
         totals = dict.fromkeys(LOOP_PARTS, 0.0)
-        timed = sum(_timed_frame(trial, totals) for _ in range(frames)) / frames
+        for _ in range(frames):
+            _timed_frame(trial, totals)
         split = {part: 1e6 * totals[part] / frames for part in LOOP_PARTS}
         best = None
         for _ in range(4):

@@ -136,7 +136,7 @@ def test_recorded_avoidance_is_classified_at_onset():
     world = arena.World(cfg, poses=[[0.25, 0.3, 0.0], [0.45, 0.3, math.pi]])
     ctrl = arena.Behaviour(arena.BehaviourParams(speed_cm_s=6.0), n_robots=2, seed=0, config=cfg)
     rec = arena.EventRecorder(cfg)
-    idle, no = np.zeros(2, dtype=np.int64), np.zeros(2, dtype=bool)
+    idle = np.zeros(2, dtype=np.int64)
     events = []
     for frame in range(40):
         collision = np.array([frame == 30, False])  # decided on the poses of frame 30
