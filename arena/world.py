@@ -31,19 +31,12 @@ from typing import NamedTuple
 
 import numpy as np
 import pymunk
-import pymunk.batch
 
 
 __all__ = ["ArenaConfig", "ContactEpisode", "World", "arena_walls"]
 
 _ROBOT_TYPE = 1
 _WALL_TYPE = 2
-_STATE_FIELDS = (
-    pymunk.batch.BodyFields.POSITION
-    | pymunk.batch.BodyFields.ANGLE
-    | pymunk.batch.BodyFields.VELOCITY
-    | pymunk.batch.BodyFields.ANGULAR_VELOCITY
-)
 _PLACEMENT_TRIES = 10_000
 
 
@@ -294,8 +287,6 @@ class World:
         self._omega = [0.0] * n
         self._contact_frames = np.zeros(n, dtype=np.int64)
         self._clock_running = False
-        self._buffer = pymunk.batch.Buffer()
-        self._check_batch_order()
         self._state = np.empty((n, 6))
         self._read_state()
         self._previous = self._state.copy()
@@ -333,7 +324,7 @@ class World:
             space.add(body, shape)
             bodies.append(body)
             robot_of[id(shape)] = index  # the space keeps the shape, and its id, alive
-        for body in bodies:  # after all robots: they lead the batch arrays
+        for body in bodies:
             control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
             control.position = body.position
             control.angle = body.angle
@@ -347,21 +338,14 @@ class World:
             controls.append(control)
         return bodies, controls, robot_of
 
-    def _check_batch_order(self):
-        buf = self._buffer
-        buf.clear()
-        pymunk.batch.get_space_bodies(self._space, pymunk.batch.BodyFields.BODY_ID, buf)
-        ids = np.frombuffer(buf.int_buf(), dtype=np.uintp)[: self.n_robots]
-        if ids.tolist() != [b.id for b in self._bodies]:
-            raise RuntimeError("pymunk.batch does not list the robots first")
-
     # state ----------------------------------------------------------------
     def _read_state(self):
-        buf = self._buffer
-        buf.clear()
-        pymunk.batch.get_space_bodies(self._space, _STATE_FIELDS, buf)
-        raw = np.frombuffer(buf.float_buf(), dtype=np.float64)
-        self._state[:] = raw[: 6 * self.n_robots].reshape(self.n_robots, 6)
+        # Body by body: for a few robots this is faster than pymunk.batch, whose
+        # row order and buffer layout are not part of its stable API.
+        state = self._state
+        for i, body in enumerate(self._bodies):
+            (x, y), (vx, vy) = body.position, body.velocity
+            state[i] = (x, y, body.angle, vx, vy, body.angular_velocity)
 
     def poses(self):
         """(n, 3) float64 ``x, y, heading``; heading wrapped to [-pi, pi)."""
