@@ -380,7 +380,8 @@ def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, tu
         _lamina_rows(sc, ke, ki, w_inh, adapt[r], a_rise, a_decay, pe, pi)
         _lateral_rows(delay[r, 0], sc[S_LON], pad_l)
         _lateral_rows(delay[r, 1], sc[S_LOFF], pad_l)
-        sum_dsn = _dsn_map(sc, delay[r, 0], delay[r, 1], offsets)
+        # the models without DSNs do not pay for them (their DSN outputs stay 0)
+        sum_dsn = _dsn_map(sc, delay[r, 0], delay[r, 1], offsets) if model == 0 else 0.0
         sum1, sum2 = _lgmd_rows(sc, delay[r], np.float32(c[C_W1]), np.float32(c[C_W2]),
                                 c32, g_delay)
         if r == layer_robot:

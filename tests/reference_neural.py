@@ -103,7 +103,8 @@ class ReferenceVision:
         f_on, f_off = self.adapt("on", on), self.adapt("off", off)
         s1 = self.lgmd(f_on, f_off, p.lgmd1)
         s2 = self.lgmd(f_on, f_off, p.lgmd2)
-        dsn_map = self.dsn(f_on, f_off)
+        # the models without DSNs leave them out: outputs and map stay 0
+        dsn_map = self.dsn(f_on, f_off) if p.uses_dsns else np.zeros((self.h, self.w))
         g = p.delay_coefficient
         self.dd["on"] = flush(self.dd["on"] + g * (f_on - self.dd["on"]))
         self.dd["off"] = flush(self.dd["off"] + g * (f_off - self.dd["off"]))

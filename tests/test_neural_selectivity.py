@@ -98,8 +98,9 @@ def test_translation_turns_towards_the_motion():
 
 @pytest.mark.parametrize("model", ["lgmd1+lgmd2", "lgmd2"])
 def test_models_without_dsns_never_report_translation(model):
-    _, patterns, collisions, _ = course("right", model=model)
+    spikes, patterns, collisions, potentials = course("right", model=model)
     assert not np.any(np.isin(patterns, [Pattern.TRANSLATION_RIGHT, Pattern.TRANSLATION_LEFT]))
+    assert spikes[DSN_R] == spikes[DSN_L] == 0 and not potentials[:, 2:].any()  # no DSNs
     _, patterns, collisions, _ = course("looming", model=model)
     assert np.any(patterns == Pattern.LOOMING) and collisions.any()
 
