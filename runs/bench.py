@@ -16,6 +16,7 @@ import time
 import numpy as np
 
 __all__ = [
+    "arena_scene",
     "bench_all",
     "bench_loop",
     "bench_neural",
@@ -127,10 +128,21 @@ def main_neural(seconds=1.0) -> dict:
     return result
 
 
+def arena_scene(n, seed=0):
+    """poses (n, 3), discs (n, 4) and walls of n robots scattered in the walled arena."""
+    import arena
+    import render
+
+    cfg = arena.ArenaConfig(n_robots=n)
+    poses = arena.World(cfg, seed=seed).poses()  # its seeded, non-overlapping placement
+    discs = np.column_stack([poses[:, :2], np.full(n, cfg.robot_radius_m),
+                             np.full(n, render.ROBOT_GRAY)])
+    return poses, discs, np.ascontiguousarray(arena.arena_walls(cfg.width_m, cfg.height_m))
+
+
 def bench_render_sizes(counts=COUNTS, sizes=((99, 72),), seconds=1.0) -> list[dict]:
     """Robot-frames/s of the raycaster for each robot count and image size."""
     import render
-    from runs.bench_render import arena_scene
 
     rows = []
     for width, height in sizes:
