@@ -45,6 +45,10 @@ N_COEF = 29
 S_P, S_HE, S_HI, S_FON, S_FOFF, S_LON, S_LOFF, S_S1, S_S2, S_DSN = range(10)
 N_SCRATCH = 10
 
+#: Radii of W_e and W_i (the defaults, 5 x 5 and 9 x 9) up to which the lamina
+#: runs its fused one-pass loops; larger kernels take the tap-by-tap loops.
+FAST_RE, FAST_RI = 2, 4
+
 ONE_BELOW = math.nextafter(1.0, 0.0)
 MAX_SPIKES = 10_000
 
@@ -127,6 +131,21 @@ def _retina(frame, lum, ret, a, primed, out):
     """Eq. 1; ret holds P(t-1) .. P(t-N_i). A robot's first frame gives P = 0."""
     h, w = frame.shape
     n_i = ret.shape[0]
+    if primed and n_i == 2:
+        # the default N_i: every term in one pass over the image, so each
+        # state plane streams through the cache once
+        a0, a1 = a[0], a[1]
+        f, lm, r0s, r1s, p = (frame.reshape(h * w), lum.reshape(h * w), ret[0].reshape(h * w),
+                              ret[1].reshape(h * w), out.reshape(h * w))
+        for j in range(h * w):
+            now = np.float32(f[j])
+            r0 = r0s[j]
+            pj = _flush(now - lm[j] + a0 * r0 + a1 * r1s[j])
+            p[j] = pj
+            lm[j] = now
+            r1s[j] = r0
+            r0s[j] = pj
+        return
     for y in range(h):
         if not primed:
             for x in range(w):
@@ -216,6 +235,99 @@ def _lamina_rows(sc, ke, ki, w_inh, adapt, a_rise, a_decay, pe, pi):
 
 
 @kernel
+def _by_distance(k, radius):
+    """Weights of a symmetric kernel by distance 0..radius from its centre, zero beyond it."""
+    r = k.shape[0] // 2
+    out = np.zeros(radius + 1, np.float32)
+    for d in range(min(r, radius) + 1):
+        out[d] = k[r + d]
+    return out
+
+
+@kernel
+def _vertical_fast(sc, we, wi):
+    """The vertical halves of Eq. 2 for W_e and W_i (radius <= FAST_RE,
+    FAST_RI) from S_P into S_HE, S_HI, zero padded.
+
+    The rows whose taps all lie inside the image are one flat loop (row
+    offsets are multiples of the width; the taps written out, so LLVM
+    vectorises it and a long loop pays its setup and remainder once, not
+    once a row); the FAST_RI rows at each edge go tap by tap.
+    """
+    h, w = sc.shape[1], sc.shape[2]
+    wp = max(w, 0)
+    top = FAST_RI * wp
+    p = sc[S_P].reshape(h * w)
+    out_e = sc[S_HE].reshape(h * w)
+    out_i = sc[S_HI].reshape(h * w)
+    e0, e1, e2 = we[0], we[1], we[2]
+    i0, i1, i2, i3, i4 = wi[0], wi[1], wi[2], wi[3], wi[4]
+    w1, w2, w3, w4 = wp, 2 * wp, 3 * wp, 4 * wp
+    for j in range(max(h - 2 * FAST_RI, 0) * wp):
+        # j is the top tap's index; the pixel is 4 rows below it
+        c = j + w4
+        s1 = p[j + w3] + p[c + w1]
+        s2 = p[j + w2] + p[c + w2]
+        out_e[c] = e0 * p[c] + e1 * s1 + e2 * s2
+        out_i[c] = (i0 * p[c] + i1 * s1 + i2 * s2 + i3 * (p[j + w1] + p[c + w3])
+                    + i4 * (p[j] + p[c + w4]))
+    for y in range(h):
+        if FAST_RI <= y < h - FAST_RI:
+            continue
+        for x in range(w):
+            sc[S_HE, y, x] = we[0] * sc[S_P, y, x]
+            sc[S_HI, y, x] = wi[0] * sc[S_P, y, x]
+        for d in range(1, FAST_RI + 1):
+            for yy in (y - d, y + d):
+                if 0 <= yy < h:
+                    if d <= FAST_RE:
+                        for x in range(w):
+                            sc[S_HE, y, x] += we[d] * sc[S_P, yy, x]
+                    for x in range(w):
+                        sc[S_HI, y, x] += wi[d] * sc[S_P, yy, x]
+
+
+@kernel
+def _lamina_fast(sc, we, wi, w_inh, adapt, a_rise, a_decay, pad_e, pad_i):
+    """The horizontal halves of Eq. 2 on S_HE, S_HI (radius <= FAST_RE,
+    FAST_RI, zero padded), then Eq. 3-6, a pixel at a time.
+
+    Each pixel's sums stay in registers (the taps written out, kernels
+    zero-extended to the FAST radii), and the band-pass, split and adaptation
+    follow in the same loop, so nothing between the passes and F goes back to
+    memory. pad_e / pad_i: FAST_RI zeros each side.
+    """
+    h, w = sc.shape[1], sc.shape[2]
+    zero = np.float32(0.0)
+    e0, e1, e2 = we[0], we[1], we[2]
+    i0, i1, i2, i3, i4 = wi[0], wi[1], wi[2], wi[3], wi[4]
+    for y in range(h):
+        for x in range(w):
+            pad_e[FAST_RI + x] = sc[S_HE, y, x]
+            pad_i[FAST_RI + x] = sc[S_HI, y, x]
+        for x in range(w):
+            # x is the leftmost tap's index in the pads; the pixel is at x + 4
+            e = (e0 * pad_e[x + 4] + e1 * (pad_e[x + 3] + pad_e[x + 5])
+                 + e2 * (pad_e[x + 2] + pad_e[x + 6]))
+            i = (i0 * pad_i[x + 4] + i1 * (pad_i[x + 3] + pad_i[x + 5])
+                 + i2 * (pad_i[x + 2] + pad_i[x + 6]) + i3 * (pad_i[x + 1] + pad_i[x + 7])
+                 + i4 * (pad_i[x] + pad_i[x + 8]))
+            b = e - w_inh * i
+            x_on = max(b, zero)
+            x_off = max(-b, zero)
+            g_on = a_rise if x_on >= adapt[0, y, x] else a_decay
+            g_off = a_rise if x_off >= adapt[1, y, x] else a_decay
+            d_on = adapt[2, y, x]
+            d_off = adapt[3, y, x]
+            sc[S_FON, y, x] = max(x_on - d_on, zero)
+            sc[S_FOFF, y, x] = max(x_off - d_off, zero)
+            adapt[2, y, x] = _flush(d_on + g_on * (x_on - d_on))
+            adapt[3, y, x] = _flush(d_off + g_off * (x_off - d_off))
+            adapt[0, y, x] = x_on
+            adapt[1, y, x] = x_off
+
+
+@kernel
 def _lateral_rows(src, tmp, pad):
     """The horizontal half of src * W_l, W_l = 0.5 v v^T - 0.5 delta, v = (0.5, 1, 0.5).
 
@@ -231,11 +343,43 @@ def _lateral_rows(src, tmp, pad):
 
 
 @kernel
+def _dsn_sum(sc, d_on, d_off, offsets):
+    """The spatial sum of Eq. 9 (ON + OFF Reichardt correlators along x;
+    rightward is positive), offset by offset: loads only, so LLVM
+    vectorises each loop without runtime alias checks."""
+    h, w = sc.shape[1], sc.shape[2]
+    f_on, f_off = sc[S_FON], sc[S_FOFF]
+    n_c = offsets.shape[0]
+    total = 0.0
+    for y in range(h):
+        row = np.float32(0.0)
+        first = 0
+        if n_c == 3:
+            # the default N_c: one loop takes all three offsets where they all
+            # fit (each F and D' value loaded once for the three), then each
+            # offset's own tail
+            i0, i1, i2 = max(offsets[0], 0), max(offsets[1], 0), max(offsets[2], 0)
+            for x in range(w - max(i0, i1, i2)):
+                don, doff, fon, foff = d_on[y, x], d_off[y, x], f_on[y, x], f_off[y, x]
+                row += (don * (f_on[y, x + i0] + f_on[y, x + i1] + f_on[y, x + i2])
+                        - fon * (d_on[y, x + i0] + d_on[y, x + i1] + d_on[y, x + i2])
+                        + doff * (f_off[y, x + i0] + f_off[y, x + i1] + f_off[y, x + i2])
+                        - foff * (d_off[y, x + i0] + d_off[y, x + i1] + d_off[y, x + i2]))
+            first = max(w - max(i0, i1, i2), 0)
+        for k in range(offsets.shape[0]):
+            i = max(offsets[k], 0)
+            for x in range(first, w - i):
+                row += (d_on[y, x] * f_on[y, x + i] - d_on[y, x + i] * f_on[y, x]
+                        + d_off[y, x] * f_off[y, x + i] - d_off[y, x + i] * f_off[y, x])
+        total += row
+    return total
+
+
+@kernel
 def _dsn_map(sc, d_on, d_off, offsets):
-    """Eq. 9: ON + OFF Reichardt correlators along x; rightward is positive."""
+    """Eq. 9's map into S_DSN (for a recorded robot; the sum is :func:`_dsn_sum`'s)."""
     h, w = sc.shape[1], sc.shape[2]
     f_on, f_off, acc = sc[S_FON], sc[S_FOFF], sc[S_DSN]
-    total = 0.0
     for y in range(h):
         for x in range(w):
             acc[y, x] = 0.0
@@ -244,16 +388,14 @@ def _dsn_map(sc, d_on, d_off, offsets):
             for x in range(w - i):
                 acc[y, x] += (d_on[y, x] * f_on[y, x + i] - d_on[y, x + i] * f_on[y, x]
                               + d_off[y, x] * f_off[y, x + i] - d_off[y, x + i] * f_off[y, x])
-        row = np.float32(0.0)
-        for x in range(w):
-            row += acc[y, x]
-        total += row
-    return total
+
 
 
 @kernel
-def _lgmd_rows(sc, delay, w1, w2, c, g_delay):
+def _lgmd_rows(sc, delay, w1, w2, c, g_delay, keep):
     """Eq. 7-8 for both LGMDs; returns the two spatial sums (lobula input).
+
+    The S maps go to S_S1 / S_S2 only if ``keep`` (a recorded robot).
 
     Also lets D' (Eq. 7) take in F(t), after every reader of D'(t) is done:
     the medulla sees F up to t-1 through D'.
@@ -285,8 +427,9 @@ def _lgmd_rows(sc, delay, w1, w2, c, g_delay):
             s_off = max(l_off - w2 * f_off, zero)
             s1 = t1on * s_on + t1off * s_off + t1x * s_on * s_off
             s2 = t2on * s_on + t2off * s_off + t2x * s_on * s_off
-            sc[S_S1, y, x] = s1
-            sc[S_S2, y, x] = s2
+            if keep:
+                sc[S_S1, y, x] = s1
+                sc[S_S2, y, x] = s2
             row1 += s1
             row2 += s2
             delay[0, y, x] = _flush(delay[0, y, x] + g_delay * (f_on - delay[0, y, x]))
@@ -368,22 +511,32 @@ def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, tu
     w_inh = np.float32(c[C_W_INH])
     a_rise, a_decay = np.float32(c[C_A_RISE]), np.float32(c[C_A_DECAY])
     g_delay = np.float32(c[C_A_DELAY])
-    pad_e = np.zeros(w + 2 * (ke.shape[0] // 2), np.float32)
-    pad_i = np.zeros(w + 2 * (ki.shape[0] // 2), np.float32)
+    fast = ke.shape[0] // 2 <= FAST_RE and ki.shape[0] // 2 <= FAST_RI
+    we, wi = _by_distance(ke, FAST_RE), _by_distance(ki, FAST_RI)
+    pad_e = np.zeros(w + 2 * max(ke.shape[0] // 2, FAST_RI), np.float32)
+    pad_i = np.zeros(w + 2 * max(ki.shape[0] // 2, FAST_RI), np.float32)
     pad_l = np.zeros(w + 2, np.float32)
     pe = np.zeros(w, np.float32)
     pi = np.zeros(w, np.float32)
     for r in range(n):
         _retina(frames[r], lum[r], ret[r], a, primed[r], sc[S_P])
-        _horizontal(sc[S_P], ke, ki, pad_e, pad_i, sc[S_HE], sc[S_HI])
         primed[r] = True
-        _lamina_rows(sc, ke, ki, w_inh, adapt[r], a_rise, a_decay, pe, pi)
+        if fast:
+            # separable, so the vertical half may go first: it is then one
+            # flat loop, and the horizontal half feeds Eq. 3-6 in registers
+            _vertical_fast(sc, we, wi)
+            _lamina_fast(sc, we, wi, w_inh, adapt[r], a_rise, a_decay, pad_e, pad_i)
+        else:
+            _horizontal(sc[S_P], ke, ki, pad_e, pad_i, sc[S_HE], sc[S_HI])
+            _lamina_rows(sc, ke, ki, w_inh, adapt[r], a_rise, a_decay, pe, pi)
         _lateral_rows(delay[r, 0], sc[S_LON], pad_l)
         _lateral_rows(delay[r, 1], sc[S_LOFF], pad_l)
         # the models without DSNs do not pay for them (their DSN outputs stay 0)
-        sum_dsn = _dsn_map(sc, delay[r, 0], delay[r, 1], offsets) if model == 0 else 0.0
+        sum_dsn = _dsn_sum(sc, delay[r, 0], delay[r, 1], offsets) if model == 0 else 0.0
+        if model == 0 and r == layer_robot:
+            _dsn_map(sc, delay[r, 0], delay[r, 1], offsets)
         sum1, sum2 = _lgmd_rows(sc, delay[r], np.float32(c[C_W1]), np.float32(c[C_W2]),
-                                c32, g_delay)
+                                c32, g_delay, r == layer_robot)
         if r == layer_robot:
             for k, plane in enumerate((S_FON, S_FOFF, S_S1, S_S2, S_DSN)):
                 layers[k] = sc[plane]

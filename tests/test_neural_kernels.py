@@ -115,3 +115,16 @@ def test_decaying_state_never_goes_subnormal():
     for name, array in (("retina", s.retina), ("adapt", s.adapt), ("delay", s.delay)):
         nonzero = np.abs(array[array != 0])
         assert nonzero.size == 0 or nonzero.min() >= tiny, name
+
+
+@pytest.mark.parametrize("overrides", [
+    # the general loops, beside the fused ones the defaults take
+    {"lamina.excitatory_size_px": 7, "lamina.inhibitory_size_px": 13,
+     "retina.persistence_frames": 3, "medulla.correlator_count": 2},
+    {"lamina.excitatory_size_px": 3, "lamina.inhibitory_size_px": 5,
+     "retina.persistence_frames": 1, "medulla.correlator_count": 4},
+])
+def test_kernels_match_reference_off_the_default_sizes(overrides):
+    rng = np.random.default_rng(5)
+    clip = _random_sequence(rng, 20, 72, 99).astype(np.float32)
+    _compare(neural.with_overrides(neural.VisionParams(), overrides), clip)
