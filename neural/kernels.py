@@ -49,6 +49,11 @@ N_SCRATCH = 10
 #: runs its fused one-pass loops; larger kernels take the tap-by-tap loops.
 FAST_RE, FAST_RI = 2, 4
 
+# Padded planes of the fused lamina, (3, H + 2 FAST_RI, W + 2 FAST_RI), zero
+# borders: P (Eq. 1), and P * the vertical halves of W_e, W_i (Eq. 2).
+PP_P, PP_E, PP_I = range(3)
+N_PADDED = 3
+
 ONE_BELOW = math.nextafter(1.0, 0.0)
 MAX_SPIKES = 10_000
 
@@ -127,45 +132,45 @@ def _row_conv(pad, out, y, k):
 
 
 @kernel
-def _retina(frame, lum, ret, a, primed, out):
-    """Eq. 1; ret holds P(t-1) .. P(t-N_i). A robot's first frame gives P = 0."""
+def _retina(frame, lum, ret, a, primed, out, top, left):
+    """Eq. 1 into out[top + y, left + x]; ret holds P(t-1) .. P(t-N_i).
+    A robot's first frame gives P = 0."""
     h, w = frame.shape
     n_i = ret.shape[0]
-    if primed and n_i == 2:
-        # the default N_i: every term in one pass over the image, so each
-        # state plane streams through the cache once
-        a0, a1 = a[0], a[1]
-        f, lm, r0s, r1s, p = (frame.reshape(h * w), lum.reshape(h * w), ret[0].reshape(h * w),
-                              ret[1].reshape(h * w), out.reshape(h * w))
-        for j in range(h * w):
-            now = np.float32(f[j])
-            r0 = r0s[j]
-            pj = _flush(now - lm[j] + a0 * r0 + a1 * r1s[j])
-            p[j] = pj
-            lm[j] = now
-            r1s[j] = r0
-            r0s[j] = pj
-        return
+    top, left = max(top, 0), max(left, 0)
     for y in range(h):
         if not primed:
             for x in range(w):
                 lum[y, x] = frame[y, x]
+        if n_i == 2:
+            # the default N_i: every term in one pass, so each state row
+            # streams through the cache once
+            a0, a1 = a[0], a[1]
+            for x in range(w):
+                now = np.float32(frame[y, x])
+                r0 = ret[0, y, x]
+                p = _flush(now - lum[y, x] + a0 * r0 + a1 * ret[1, y, x])
+                out[top + y, left + x] = p
+                lum[y, x] = now
+                ret[1, y, x] = r0
+                ret[0, y, x] = p
+            continue
         for x in range(w):
             now = np.float32(frame[y, x])
-            out[y, x] = now - lum[y, x]
+            out[top + y, left + x] = now - lum[y, x]
             lum[y, x] = now
         for i in range(n_i):
             ai = a[i]
             for x in range(w):
-                out[y, x] += ai * ret[i, y, x]
+                out[top + y, left + x] += ai * ret[i, y, x]
         for x in range(w):
-            out[y, x] = _flush(out[y, x])
+            out[top + y, left + x] = _flush(out[top + y, left + x])
         for i in range(n_i - 1, 0, -1):
             for x in range(w):
                 ret[i, y, x] = ret[i - 1, y, x]
         if n_i > 0:
             for x in range(w):
-                ret[0, y, x] = out[y, x]
+                ret[0, y, x] = out[top + y, left + x]
 
 
 @kernel
@@ -245,25 +250,24 @@ def _by_distance(k, radius):
 
 
 @kernel
-def _vertical_fast(sc, we, wi):
+def _vertical_fast(pp, we, wi):
     """The vertical halves of Eq. 2 for W_e and W_i (radius <= FAST_RE,
-    FAST_RI) from S_P into S_HE, S_HI, zero padded.
+    FAST_RI) from PP_P into PP_E, PP_I.
 
-    The rows whose taps all lie inside the image are one flat loop (row
-    offsets are multiples of the width; the taps written out, so LLVM
-    vectorises it and a long loop pays its setup and remainder once, not
-    once a row); the FAST_RI rows at each edge go tap by tap.
+    The padded planes have FAST_RI zero rows and columns on every side, so
+    zero padding needs no edge cases: the whole image is one flat loop (row
+    offsets are multiples of the padded width; the taps written out), which
+    LLVM vectorises and which pays its setup and remainder once, not once a row.
     """
-    h, w = sc.shape[1], sc.shape[2]
-    wp = max(w, 0)
-    top = FAST_RI * wp
-    p = sc[S_P].reshape(h * w)
-    out_e = sc[S_HE].reshape(h * w)
-    out_i = sc[S_HI].reshape(h * w)
+    hp, wp = pp.shape[1], pp.shape[2]
+    h, wp = max(hp - 2 * FAST_RI, 0), max(wp, 0)
+    p = pp[PP_P].reshape(hp * wp)
+    out_e = pp[PP_E].reshape(hp * wp)
+    out_i = pp[PP_I].reshape(hp * wp)
     e0, e1, e2 = we[0], we[1], we[2]
     i0, i1, i2, i3, i4 = wi[0], wi[1], wi[2], wi[3], wi[4]
     w1, w2, w3, w4 = wp, 2 * wp, 3 * wp, 4 * wp
-    for j in range(max(h - 2 * FAST_RI, 0) * wp):
+    for j in range(h * wp):
         # j is the top tap's index; the pixel is 4 rows below it
         c = j + w4
         s1 = p[j + w3] + p[c + w1]
@@ -271,47 +275,32 @@ def _vertical_fast(sc, we, wi):
         out_e[c] = e0 * p[c] + e1 * s1 + e2 * s2
         out_i[c] = (i0 * p[c] + i1 * s1 + i2 * s2 + i3 * (p[j + w1] + p[c + w3])
                     + i4 * (p[j] + p[c + w4]))
-    for y in range(h):
-        if FAST_RI <= y < h - FAST_RI:
-            continue
-        for x in range(w):
-            sc[S_HE, y, x] = we[0] * sc[S_P, y, x]
-            sc[S_HI, y, x] = wi[0] * sc[S_P, y, x]
-        for d in range(1, FAST_RI + 1):
-            for yy in (y - d, y + d):
-                if 0 <= yy < h:
-                    if d <= FAST_RE:
-                        for x in range(w):
-                            sc[S_HE, y, x] += we[d] * sc[S_P, yy, x]
-                    for x in range(w):
-                        sc[S_HI, y, x] += wi[d] * sc[S_P, yy, x]
 
 
 @kernel
-def _lamina_fast(sc, we, wi, w_inh, adapt, a_rise, a_decay, pad_e, pad_i):
-    """The horizontal halves of Eq. 2 on S_HE, S_HI (radius <= FAST_RE,
-    FAST_RI, zero padded), then Eq. 3-6, a pixel at a time.
+def _lamina_fast(sc, pp, we, wi, w_inh, adapt, a_rise, a_decay):
+    """The horizontal halves of Eq. 2 on PP_E, PP_I (radius <= FAST_RE,
+    FAST_RI), then Eq. 3-6, a pixel at a time, into S_FON, S_FOFF.
 
     Each pixel's sums stay in registers (the taps written out, kernels
-    zero-extended to the FAST radii), and the band-pass, split and adaptation
-    follow in the same loop, so nothing between the passes and F goes back to
-    memory. pad_e / pad_i: FAST_RI zeros each side.
+    zero-extended to the FAST radii; the zero columns of the padded planes
+    are the zero padding), and the band-pass, split and adaptation follow in
+    the same loop, so nothing between the passes and F goes back to memory.
     """
     h, w = sc.shape[1], sc.shape[2]
     zero = np.float32(0.0)
     e0, e1, e2 = we[0], we[1], we[2]
     i0, i1, i2, i3, i4 = wi[0], wi[1], wi[2], wi[3], wi[4]
     for y in range(h):
+        yp = y + FAST_RI
         for x in range(w):
-            pad_e[FAST_RI + x] = sc[S_HE, y, x]
-            pad_i[FAST_RI + x] = sc[S_HI, y, x]
-        for x in range(w):
-            # x is the leftmost tap's index in the pads; the pixel is at x + 4
-            e = (e0 * pad_e[x + 4] + e1 * (pad_e[x + 3] + pad_e[x + 5])
-                 + e2 * (pad_e[x + 2] + pad_e[x + 6]))
-            i = (i0 * pad_i[x + 4] + i1 * (pad_i[x + 3] + pad_i[x + 5])
-                 + i2 * (pad_i[x + 2] + pad_i[x + 6]) + i3 * (pad_i[x + 1] + pad_i[x + 7])
-                 + i4 * (pad_i[x] + pad_i[x + 8]))
+            # x is the leftmost tap's column in the padded planes; the pixel is at x + 4
+            e = (e0 * pp[PP_E, yp, x + 4] + e1 * (pp[PP_E, yp, x + 3] + pp[PP_E, yp, x + 5])
+                 + e2 * (pp[PP_E, yp, x + 2] + pp[PP_E, yp, x + 6]))
+            i = (i0 * pp[PP_I, yp, x + 4] + i1 * (pp[PP_I, yp, x + 3] + pp[PP_I, yp, x + 5])
+                 + i2 * (pp[PP_I, yp, x + 2] + pp[PP_I, yp, x + 6])
+                 + i3 * (pp[PP_I, yp, x + 1] + pp[PP_I, yp, x + 7])
+                 + i4 * (pp[PP_I, yp, x] + pp[PP_I, yp, x + 8]))
             b = e - w_inh * i
             x_on = max(b, zero)
             x_off = max(-b, zero)
@@ -490,7 +479,7 @@ def _switch(counts, model, n_sp):
 
 @kernel
 def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, turning,
-                sc, ke, ki, a, offsets, c, layer_robot, layers,
+                sc, pp, ke, ki, a, offsets, c, layer_robot, layers,
                 potentials, spikes, pattern, collision):
     """Step every robot's vision system by one frame (all arrays C-contiguous).
 
@@ -498,7 +487,8 @@ def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, tu
     H, W), adapt (n, 4, H, W) = X_on(t-1), X_off(t-1), D_on, D_off; delay (n,
     2, H, W) = D'_on, D'_off; primed (n,) bool; spike_hist (n, N_t, 4) int64;
     hist_pos (1,) int64; turning (n,) float64 TR'; sc (N_SCRATCH, H, W)
-    scratch; layers (5, H, W) filled for robot ``layer_robot`` (-1: none).
+    scratch; pp (N_PADDED, H + 2 FAST_RI, W + 2 FAST_RI) zero-bordered scratch
+    of the fused lamina (its borders are never written); layers (5, H, W) filled for robot ``layer_robot`` (-1: none).
     Outputs: potentials (n, 4), spikes (n, 4), pattern (n,), collision (n,).
     """
     n, h, w = frames.shape
@@ -513,22 +503,23 @@ def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, tu
     g_delay = np.float32(c[C_A_DELAY])
     fast = ke.shape[0] // 2 <= FAST_RE and ki.shape[0] // 2 <= FAST_RI
     we, wi = _by_distance(ke, FAST_RE), _by_distance(ki, FAST_RI)
-    pad_e = np.zeros(w + 2 * max(ke.shape[0] // 2, FAST_RI), np.float32)
-    pad_i = np.zeros(w + 2 * max(ki.shape[0] // 2, FAST_RI), np.float32)
+    pad_e = np.zeros(w + 2 * (ke.shape[0] // 2), np.float32)
+    pad_i = np.zeros(w + 2 * (ki.shape[0] // 2), np.float32)
     pad_l = np.zeros(w + 2, np.float32)
     pe = np.zeros(w, np.float32)
     pi = np.zeros(w, np.float32)
     for r in range(n):
-        _retina(frames[r], lum[r], ret[r], a, primed[r], sc[S_P])
-        primed[r] = True
         if fast:
             # separable, so the vertical half may go first: it is then one
             # flat loop, and the horizontal half feeds Eq. 3-6 in registers
-            _vertical_fast(sc, we, wi)
-            _lamina_fast(sc, we, wi, w_inh, adapt[r], a_rise, a_decay, pad_e, pad_i)
+            _retina(frames[r], lum[r], ret[r], a, primed[r], pp[PP_P], FAST_RI, FAST_RI)
+            _vertical_fast(pp, we, wi)
+            _lamina_fast(sc, pp, we, wi, w_inh, adapt[r], a_rise, a_decay)
         else:
+            _retina(frames[r], lum[r], ret[r], a, primed[r], sc[S_P], 0, 0)
             _horizontal(sc[S_P], ke, ki, pad_e, pad_i, sc[S_HE], sc[S_HI])
             _lamina_rows(sc, ke, ki, w_inh, adapt[r], a_rise, a_decay, pe, pi)
+        primed[r] = True
         _lateral_rows(delay[r, 0], sc[S_LON], pad_l)
         _lateral_rows(delay[r, 1], sc[S_LOFF], pad_l)
         # the models without DSNs do not pay for them (their DSN outputs stay 0)

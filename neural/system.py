@@ -102,6 +102,9 @@ class VisionSystem:
         self._offsets = np.array(params.medulla.correlator_offsets, np.int64)
         self._coef = kernels.pack_coefficients(params)
         self._scratch = np.zeros((kernels.N_SCRATCH, self.height, self.width), np.float32)
+        border = 2 * kernels.FAST_RI
+        self._padded = np.zeros((kernels.N_PADDED, self.height + border, self.width + border),
+                                np.float32)
         self.state = VisionState.zeros(params, self.n_robots, self.height, self.width)
 
     @property
@@ -141,7 +144,7 @@ class VisionSystem:
         s = self.state
         kernels.vision_step(
             frames, s.lum, s.retina, s.adapt, s.delay, s.primed, s.spike_history,
-            s.history_pos, s.turning, self._scratch, self._ke, self._ki,
+            s.history_pos, s.turning, self._scratch, self._padded, self._ke, self._ki,
             self._a, self._offsets, self._coef, -1 if record is None else record, layers,
             potentials, spikes, pattern, collision,
         )

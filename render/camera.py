@@ -1,9 +1,12 @@
 """The Colias camera: a pinhole with square pixels on a disc robot."""
 
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from render.noise import noise_table
 
 __all__ = ["Camera"]
 
@@ -43,6 +46,12 @@ class Camera:
             raise ValueError(f"Camera.mount_height_m must be > 0, got {self.mount_height_m!r}")
         if self.noise_std < 0.0:
             raise ValueError(f"Camera.noise_std must be >= 0, got {self.noise_std!r}")
+
+    @functools.cached_property
+    def noise_table(self) -> np.ndarray:
+        """The sensor-noise table (render.noise), built on first use and kept
+        by this camera; a tiny stand-in when the camera has no noise."""
+        return noise_table(self.width) if self.noise_std > 0.0 else np.zeros(1, np.int8)
 
     @property
     def focal_px(self) -> float:

@@ -7,7 +7,7 @@ level does not change when the batch or the draw order changes.
 import numpy as np
 from numba import njit
 
-__all__ = ["hash3", "unit_uniform", "gauss_like", "as_key"]
+__all__ = ["hash3", "unit_uniform", "as_key"]
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _MUL1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -16,9 +16,6 @@ _S30 = np.uint64(30)
 _S27 = np.uint64(27)
 _S31 = np.uint64(31)
 _S11 = np.uint64(11)
-_S16 = np.uint64(16)
-_LOW16 = np.uint64(0xFFFF)
-_SQRT3 = 1.7320508075688772
 _KEY_MASK = (1 << 64) - 1
 
 
@@ -45,13 +42,3 @@ def hash3(a, b, c):
 def unit_uniform(h):
     """Uniform in [0, 1) from the top 53 bits of a hash."""
     return float(h >> _S11) * (1.0 / 9007199254740992.0)
-
-
-@njit(cache=True)
-def gauss_like(h):
-    """Zero-mean, unit-variance Irwin-Hall(4) variate from the four 16-bit fields of a hash."""
-    total = 0.0
-    for _ in range(4):
-        total += float(h & _LOW16)
-        h = h >> _S16
-    return ((total + 2.0) / 65536.0 - 2.0) * _SQRT3

@@ -24,7 +24,8 @@ import math
 import numpy as np
 from numba import njit
 
-from render.hashing import _splitmix, gauss_like
+from render.hashing import _splitmix
+from render.noise import NOISE_STEPS, row_offset
 from render.texture import CHECKERS, RANDOM, cell_is_light, random_gray, wall_cell
 
 __all__ = ["EDGE_UNITS", "LEVEL_UNITS", "render_kernel"]
@@ -39,7 +40,7 @@ _TOUCH = 1e-18  # m^2: a camera this close to a surface does not see it
 def render_kernel(
     poses, discs, walls, own, focal, cam_h, cam_fwd,
     kind, half_period, tex_seed, dark, light, wall_h, floor_gray, bg_gray, disc_h_default,
-    rays, coverage, checker_rows, noise_std, noise_key, out,
+    rays, coverage, checker_rows, noise_std, noise_key, noise_table, out,
 ):  # fmt: skip
     """Fill out (n, height, width) uint8 with each pose's view (inputs checked by render_views)."""
     n, height, width = out.shape
@@ -128,7 +129,7 @@ def render_kernel(
                         floor_level,
                     )  # fmt: skip
                     bottom = cell_top
-        _write_view(out, i, diff, empty, rays, noise_std, noise_key)
+        _write_view(out, i, diff, empty, rays, noise_std, noise_key, noise_table)
 
 
 @njit(cache=True)
@@ -182,25 +183,28 @@ def _add_step(diff, col, at, jump):
 
 
 @njit(cache=True)
-def _write_view(out, i, diff, empty, rays, noise_std, noise_key):
-    """Sum diff down the rows onto the empty view into out[i], add noise, round; clear diff."""
+def _write_view(out, i, diff, empty, rays, noise_std, noise_key, noise_table):
+    """Sum diff down the rows onto the empty view into out[i], add noise, round; clear diff.
+
+    Row r's noise is noise_table[o : o + width] (render.noise), o keyed by (noise_key, i, r).
+    """
     height = out.shape[1]
     width = out.shape[2]
     units = rays * EDGE_UNITS * LEVEL_UNITS  # integrated value of a full pixel of one gray level
     shift = _log2_exact(units)
     scale = 1.0 / units
     total = np.zeros(width, dtype=np.int32)
-    # hash3(key, i, pixel) with its pixel-independent rounds taken out of the loop
     view_key = _splitmix(_splitmix(noise_key) ^ np.uint64(i))
+    noise_step = noise_std / NOISE_STEPS
     for r in range(height):
         for c in range(width):
             total[c] += diff[r, c]
             diff[r, c] = 0
         base = empty[r]
         if noise_std > 0.0:
+            start = row_offset(view_key, r)
             for c in range(width):
-                x = (base + total[c]) * scale
-                x += noise_std * gauss_like(_splitmix(view_key ^ np.uint64(r * width + c)))
+                x = (base + total[c]) * scale + noise_step * noise_table[start + c]
                 out[i, r, c] = np.uint8(math.floor(min(max(x, 0.0), 255.0) + 0.5))
         elif shift >= 0:
             # equal to the float rounding below when units is a power of two, and vectorises

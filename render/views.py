@@ -55,7 +55,8 @@ def render_views(
         gives each pixel the surface at its centre.
     noise_key: with ``cam.noise_std > 0``, the key of this frame's sensor noise
         (same key, same noise); a pixel's noise depends only on (noise_key,
-        observer index, pixel index).
+        observer index, pixel index). Each row reads a keyed run of the camera's
+        fixed noise table (render.noise).
     shading: a prebuilt (already checked) render.Shading that replaces all the
         appearance keywords above; the per-frame way to call this in a loop.
     Column 0 is the left edge of the view, row 0 the top.
@@ -83,7 +84,7 @@ def render_views(
         float(shading.wall_dark), float(shading.wall_light), float(shading.wall_height_m),
         float(shading.floor_gray), float(shading.background_gray), float(shading.robot_height_m),
         shading.rays, bool(shading.antialias), shading.checker_rows,
-        float(cam.noise_std), as_key(noise_key), out,
+        float(cam.noise_std), as_key(noise_key), cam.noise_table, out,
     )  # fmt: skip
     return out
 

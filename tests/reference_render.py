@@ -67,7 +67,7 @@ def reference_views(
             for row in range(cam.height):
                 value = total[row] * (1.0 / units)
                 if cam.noise_std > 0:
-                    value += cam.noise_std * gauss_like(hash3(noise_key, i, row * cam.width + col))
+                    value += cam.noise_std * pixel_noise(noise_key, i, row, col)
                 views[i, row, col] = math.floor(min(max(value, 0.0), 255.0) + 0.5)
     return views
 
@@ -178,6 +178,12 @@ def hash3(a, b, c):
     return splitmix(splitmix(splitmix(a & MASK64) ^ (b & MASK64)) ^ (c & MASK64))
 
 
-def gauss_like(h):
-    total = float(sum((h >> (16 * j)) & 0xFFFF for j in range(4)))
-    return ((total + 2.0) / 65536.0 - 2.0) * math.sqrt(3.0)
+def pixel_noise(key, view, row, col):
+    """render.noise, entry by entry: row's run of the table starts at a keyed offset;
+    entry j is the Irwin-Hall(4) variate of the bytes of splitmix(seed ^ j), in 1/32 steps."""
+    view_key = splitmix(splitmix(key & MASK64) ^ (view & MASK64))
+    j = (splitmix(view_key ^ row) >> (64 - 18)) + col
+    h = splitmix(0x5EED5EED5EED5EED ^ j)
+    total = sum((h >> (8 * b)) & 0xFF for b in range(4))
+    z = (total - 510.0) / math.sqrt(4.0 * (256.0**2 - 1.0) / 12.0)
+    return math.floor(32 * z + 0.5) / 32

@@ -353,7 +353,8 @@ def test_noise_is_keyed_and_batch_independent():
 def test_noise_has_the_asked_spread():
     cam = render.Camera(noise_std=4.0)
     image = view(cam=cam, noise_key=5).astype(float)
-    floor = image[40:] - FLOOR
+    # noise is added before rounding, so the mean is the exact floor level, not FLOOR
+    floor = image[40:] - 0.55 * 255
     assert abs(floor.mean()) < 0.2 and floor.std() == pytest.approx(4.0, rel=0.08)
 
 
@@ -530,3 +531,21 @@ def test_render_keyword_defaults_are_the_shading_defaults():
     signature = inspect.signature(render.render_views).parameters
     for field in fields(render.Shading):
         assert signature[field.name].default == field.default, field.name
+
+
+def test_noise_is_uncorrelated_in_space_and_across_frames():
+    # what the neurons would read as structure: neighbours, the DSN's offsets
+    # (2, 4, 6 px) between consecutive frames, and the same pixel a frame later
+    cam = render.Camera(noise_std=4.0)
+    poses, discs, walls, own = random_scene(9)
+    clean = render.render_views(render.Camera(), poses, discs, walls, own).astype(float)
+    a, b = (render.render_views(cam, poses, discs, walls, own, noise_key=k).astype(float) - clean
+            for k in (7, 8))
+
+    def corr(u, v):
+        return np.corrcoef(u.ravel(), v.ravel())[0, 1]
+
+    pairs = [(a[:, :, 1:], a[:, :, :-1]), (a[:, 1:], a[:, :-1]), (a, b)]
+    pairs += [(b[:, :, s:], a[:, :, :-s]) for s in (2, 4, 6)]
+    for u, v in pairs:
+        assert abs(corr(u, v)) < 0.05
