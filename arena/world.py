@@ -31,6 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 import pymunk
+from pymunk._chipmunk_cffi import lib as _chipmunk
 
 
 __all__ = ["ArenaConfig", "ContactEpisode", "World", "arena_walls"]
@@ -280,6 +281,12 @@ class World:
         space.collision_slop = cfg.collision_slop_m
         wall_of = self._add_walls()
         self._bodies, self._controls, robot_of = self._add_robots(poses)
+        # The frame loop reads and drives the bodies through Chipmunk's C API,
+        # on the same cffi handles pymunk's Body properties wrap (each property
+        # is one such call plus a Python wrapper and a Vec2d: 3-5x the cost).
+        # tests/test_arena_world.py checks the two agree.
+        self._body_c = [body._body for body in self._bodies]
+        self._control_c = [control._body for control in self._controls]
         self._log = log = _ContactLog(n, robot_of, wall_of, cfg.contact_merge_frames)
         for other in (_ROBOT_TYPE, _WALL_TYPE):
             space.on_collision(_ROBOT_TYPE, other, begin=log.begin, separate=log.separate)
@@ -342,10 +349,13 @@ class World:
     def _read_state(self):
         # Body by body: for a few robots this is faster than pymunk.batch, whose
         # row order and buffer layout are not part of its stable API.
-        state = self._state
-        for i, body in enumerate(self._bodies):
-            (x, y), (vx, vy) = body.position, body.velocity
-            state[i] = (x, y, body.angle, vx, vy, body.angular_velocity)
+        get_p, get_v = _chipmunk.cpBodyGetPosition, _chipmunk.cpBodyGetVelocity
+        get_a, get_w = _chipmunk.cpBodyGetAngle, _chipmunk.cpBodyGetAngularVelocity
+        rows = []
+        for body in self._body_c:
+            p, v = get_p(body), get_v(body)
+            rows.append((p.x, p.y, get_a(body), v.x, v.y, get_w(body)))
+        self._state[:] = rows
 
     def poses(self):
         """(n, 3) float64 ``x, y, heading``; heading wrapped to [-pi, pi)."""
@@ -415,15 +425,17 @@ class World:
         dt, every = cfg.substep_dt_s, cfg.steer_every
         ahead = 0.5 * every * dt
         log.frame = self.frame + 1
-        drive = list(zip(self._bodies, self._controls, self._speed, self._omega))
+        drive = list(zip(self._body_c, self._control_c, self._speed, self._omega))
+        set_w, set_v, get_a = (_chipmunk.cpBodySetAngularVelocity, _chipmunk.cpBodySetVelocity,
+                               _chipmunk.cpBodyGetAngle)
         for _, control, _, omega in drive:
-            control.angular_velocity = omega
+            set_w(control, omega)
         cos, sin, space_step = math.cos, math.sin, self._space.step
         for k in range(cfg.substeps):
             if k % every == 0:
                 for body, control, speed, omega in drive:
-                    heading = body.angle + omega * ahead
-                    control.velocity = (speed * cos(heading), speed * sin(heading))
+                    heading = get_a(body) + omega * ahead
+                    set_v(control, (speed * cos(heading), speed * sin(heading)))
             space_step(dt)
         self.frame += 1
         self._previous, self._state = self._state, self._previous

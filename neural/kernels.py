@@ -227,16 +227,17 @@ def _lamina_rows(sc, ke, ki, w_inh, adapt, a_rise, a_decay, pe, pi):
             b = pe[x] - w_inh * pi[x]
             x_on = max(b, zero)
             x_off = max(-b, zero)
-            g_on = a_rise if x_on >= adapt[0, y, x] else a_decay
-            g_off = a_rise if x_off >= adapt[1, y, x] else a_decay
-            d_on = adapt[2, y, x]
-            d_off = adapt[3, y, x]
+            # X_on(t-1), X_off(t-1) are the two halves of the one B(t-1) kept
+            b_prev = adapt[0, y, x]
+            g_on = a_rise if x_on >= max(b_prev, zero) else a_decay
+            g_off = a_rise if x_off >= max(-b_prev, zero) else a_decay
+            d_on = adapt[1, y, x]
+            d_off = adapt[2, y, x]
             sc[S_FON, y, x] = max(x_on - d_on, zero)
             sc[S_FOFF, y, x] = max(x_off - d_off, zero)
-            adapt[2, y, x] = _flush(d_on + g_on * (x_on - d_on))
-            adapt[3, y, x] = _flush(d_off + g_off * (x_off - d_off))
-            adapt[0, y, x] = x_on
-            adapt[1, y, x] = x_off
+            adapt[1, y, x] = _flush(d_on + g_on * (x_on - d_on))
+            adapt[2, y, x] = _flush(d_off + g_off * (x_off - d_off))
+            adapt[0, y, x] = b
 
 
 @kernel
@@ -304,16 +305,17 @@ def _lamina_fast(sc, pp, we, wi, w_inh, adapt, a_rise, a_decay):
             b = e - w_inh * i
             x_on = max(b, zero)
             x_off = max(-b, zero)
-            g_on = a_rise if x_on >= adapt[0, y, x] else a_decay
-            g_off = a_rise if x_off >= adapt[1, y, x] else a_decay
-            d_on = adapt[2, y, x]
-            d_off = adapt[3, y, x]
+            # X_on(t-1), X_off(t-1) are the two halves of the one B(t-1) kept
+            b_prev = adapt[0, y, x]
+            g_on = a_rise if x_on >= max(b_prev, zero) else a_decay
+            g_off = a_rise if x_off >= max(-b_prev, zero) else a_decay
+            d_on = adapt[1, y, x]
+            d_off = adapt[2, y, x]
             sc[S_FON, y, x] = max(x_on - d_on, zero)
             sc[S_FOFF, y, x] = max(x_off - d_off, zero)
-            adapt[2, y, x] = _flush(d_on + g_on * (x_on - d_on))
-            adapt[3, y, x] = _flush(d_off + g_off * (x_off - d_off))
-            adapt[0, y, x] = x_on
-            adapt[1, y, x] = x_off
+            adapt[1, y, x] = _flush(d_on + g_on * (x_on - d_on))
+            adapt[2, y, x] = _flush(d_off + g_off * (x_off - d_off))
+            adapt[0, y, x] = b
 
 
 @kernel
@@ -484,7 +486,8 @@ def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, tu
     """Step every robot's vision system by one frame (all arrays C-contiguous).
 
     frames (n, H, W) uint8 or float32 in [0, 255]; lum (n, H, W), ret (n, N_i,
-    H, W), adapt (n, 4, H, W) = X_on(t-1), X_off(t-1), D_on, D_off; delay (n,
+    H, W), adapt (n, 3, H, W) = B(t-1) (Eq. 3; X_on, X_off are its halves), D_on,
+    D_off; delay (n,
     2, H, W) = D'_on, D'_off; primed (n,) bool; spike_hist (n, N_t, 4) int64;
     hist_pos (1,) int64; turning (n,) float64 TR'; sc (N_SCRATCH, H, W)
     scratch; pp (N_PADDED, H + 2 FAST_RI, W + 2 FAST_RI) zero-bordered scratch

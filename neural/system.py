@@ -44,7 +44,7 @@ class VisionState:
 
     lum: np.ndarray  # (n, H, W) L(t-1)
     retina: np.ndarray  # (n, N_i, H, W) P(t-1) .. P(t-N_i)
-    adapt: np.ndarray  # (n, 4, H, W) X_on(t-1), X_off(t-1), D_on, D_off
+    adapt: np.ndarray  # (n, 3, H, W) B(t-1) (X_on, X_off are its halves), D_on, D_off
     delay: np.ndarray  # (n, 2, H, W) D'_on, D'_off
     primed: np.ndarray  # (n,) bool, a frame has been seen
     spike_history: np.ndarray  # (n, N_t, 4) spikes of the last N_t frames
@@ -57,7 +57,7 @@ class VisionState:
         return cls(
             lum=np.zeros((n, height, width), f32),
             retina=np.zeros((n, params.retina.persistence_frames, height, width), f32),
-            adapt=np.zeros((n, 4, height, width), f32),
+            adapt=np.zeros((n, 3, height, width), f32),
             delay=np.zeros((n, 2, height, width), f32),
             primed=np.zeros(n, np.bool_),
             spike_history=np.zeros((n, params.recognition.window_frames, 4), np.int64),

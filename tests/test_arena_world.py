@@ -218,3 +218,20 @@ def test_same_seed_same_run_bit_for_bit():
     assert len(contacts_a) > 0
     c, contacts_c = _trajectory(8)
     assert not np.array_equal(a[0], c[0]) and not np.array_equal(a, c)
+
+
+def test_direct_body_access_agrees_with_the_pymunk_properties():
+    # World reads and drives bodies through Chipmunk's C API on pymunk's own
+    # handles; a pymunk release that changed them would fail here
+    world = arena.World(arena.ArenaConfig(n_robots=3), seed=4)
+    world.set_wheels(np.array([0.05, -0.03, 0.1]), np.array([0.08, 0.03, 0.1]))
+    for _ in range(20):
+        world.step()
+    poses, velocities = world.poses(), world.velocities()
+    for i, body in enumerate(world._bodies):
+        assert tuple(body.position) == tuple(poses[i, :2])
+        assert math.remainder(body.angle - poses[i, 2], 2 * math.pi) == pytest.approx(0, abs=1e-12)
+        assert (*body.velocity, body.angular_velocity) == tuple(velocities[i])
+    omega = (0.08 - 0.05) / world.config.wheel_base_m
+    assert world._controls[0].angular_velocity == pytest.approx(omega)
+    assert abs(world._controls[0].velocity) == pytest.approx(0.065)
