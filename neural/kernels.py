@@ -383,23 +383,52 @@ def _dsn_map(sc, d_on, d_off, offsets):
 
 
 @kernel
-def _lgmd_rows(sc, delay, w1, w2, c, g_delay, keep):
+def _lgmd_pixel(sc, delay, y, x, up, down, g_up, g_down, w1, w2, t1on, t1off, t1x, t2on,
+                t2off, t2x):
+    """S of LGMD1 and LGMD2 (Eq. 8) at (y, x), from F(t) and D'(t) (Eq. 7).
+
+    W_l * D' is the horizontal pass in S_LON / S_LOFF, the vertical half on
+    it here (g_up, g_down: 0.5, or 0 at the image edge), minus half the centre.
+    """
+    zero = np.float32(0.0)
+    half = np.float32(0.5)
+    l_on = half * (sc[S_LON, y, x] + g_up * sc[S_LON, up, x]
+                   + g_down * sc[S_LON, down, x] - delay[0, y, x])
+    l_off = half * (sc[S_LOFF, y, x] + g_up * sc[S_LOFF, up, x]
+                    + g_down * sc[S_LOFF, down, x] - delay[1, y, x])
+    s_on = max(sc[S_FON, y, x] - w1 * l_on, zero)
+    s_off = max(l_off - w2 * sc[S_FOFF, y, x], zero)
+    return (t1on * s_on + t1off * s_off + t1x * s_on * s_off,
+            t2on * s_on + t2off * s_off + t2x * s_on * s_off)
+
+
+@kernel
+def _lgmd_rows(sc, delay, w1, w2, c, g_delay, maps):
     """Eq. 7-8 for both LGMDs; returns the two spatial sums (lobula input).
 
-    The S maps go to S_S1 / S_S2 only if ``keep`` (a recorded robot).
-
     Also lets D' (Eq. 7) take in F(t), after every reader of D'(t) is done:
-    the medulla sees F up to t-1 through D'.
+    the medulla sees F up to t-1 through D'. With ``maps`` (a recorded
+    robot) the S maps go to S_S1 / S_S2 first, in a loop of their own: a
+    store under a flag inside the main loop cost a third of the frame.
     """
     h, w = sc.shape[1], sc.shape[2]
     t1on, t1off, t1x = c[C_L1], c[C_L1 + 1], c[C_L1 + 2]
     t2on, t2off, t2x = c[C_L2], c[C_L2 + 1], c[C_L2 + 2]
     zero = np.float32(0.0)
     half = np.float32(0.5)
+    if maps:
+        for y in range(h):
+            up, down = max(y - 1, 0), min(y + 1, h - 1)
+            g_up = half if y > 0 else zero
+            g_down = half if y < h - 1 else zero
+            for x in range(w):
+                s1, s2 = _lgmd_pixel(sc, delay, y, x, up, down, g_up, g_down, w1, w2,
+                                     t1on, t1off, t1x, t2on, t2off, t2x)
+                sc[S_S1, y, x] = s1
+                sc[S_S2, y, x] = s2
     sum1 = 0.0
     sum2 = 0.0
     for y in range(h):
-        # the vertical half of W_l on the horizontal passes in S_LON / S_LOFF
         up, down = max(y - 1, 0), min(y + 1, h - 1)
         g_up = half if y > 0 else zero
         g_down = half if y < h - 1 else zero
@@ -407,22 +436,12 @@ def _lgmd_rows(sc, delay, w1, w2, c, g_delay, keep):
         row1 = np.float32(0.0)
         row2 = np.float32(0.0)
         for x in range(w):
-            f_on = sc[S_FON, y, x]
-            f_off = sc[S_FOFF, y, x]
-            # W_l * D' (Eq. 7), read before D' takes in F(t) below
-            l_on = half * (sc[S_LON, y, x] + g_up * sc[S_LON, up, x]
-                           + g_down * sc[S_LON, down, x] - delay[0, y, x])
-            l_off = half * (sc[S_LOFF, y, x] + g_up * sc[S_LOFF, up, x]
-                            + g_down * sc[S_LOFF, down, x] - delay[1, y, x])
-            s_on = max(f_on - w1 * l_on, zero)
-            s_off = max(l_off - w2 * f_off, zero)
-            s1 = t1on * s_on + t1off * s_off + t1x * s_on * s_off
-            s2 = t2on * s_on + t2off * s_off + t2x * s_on * s_off
-            if keep:
-                sc[S_S1, y, x] = s1
-                sc[S_S2, y, x] = s2
+            s1, s2 = _lgmd_pixel(sc, delay, y, x, up, down, g_up, g_down, w1, w2,
+                                 t1on, t1off, t1x, t2on, t2off, t2x)
             row1 += s1
             row2 += s2
+            f_on = sc[S_FON, y, x]
+            f_off = sc[S_FOFF, y, x]
             delay[0, y, x] = _flush(delay[0, y, x] + g_delay * (f_on - delay[0, y, x]))
             delay[1, y, x] = _flush(delay[1, y, x] + g_delay * (f_off - delay[1, y, x]))
         sum1 += row1
