@@ -40,8 +40,9 @@ C_N_SP, C_TURN_GAIN, C_A_TURN, C_MODEL = 25, 26, 27, 28
 N_COEF = 29
 
 # Scratch planes.
-# P (Eq. 1), the horizontal W_e / W_i passes, F_on, F_off, the horizontal
-# halves of W_l * D'_on and * D'_off, the two S maps (Eq. 8), the DSN map (Eq. 9).
+# P (Eq. 1) and the horizontal W_e / W_i passes (the general lamina only),
+# F_on, F_off, the horizontal halves of W_l * D'_on and * D'_off, the two S
+# maps (Eq. 8) and the DSN map (Eq. 9) (a recorded robot's only).
 S_P, S_HE, S_HI, S_FON, S_FOFF, S_LON, S_LOFF, S_S1, S_S2, S_DSN = range(10)
 N_SCRATCH = 10
 
@@ -210,6 +211,22 @@ def _col_conv(src, y, k, out):
 
 
 @kernel
+def _adapt(b, b_prev, d_on, d_off, a_rise, a_decay):
+    """Eq. 4-6 at one pixel: the ON / OFF split of the band-pass B (Eq. 3), and
+    -> F_on, F_off and the next D_on, D_off.
+
+    X_on(t-1), X_off(t-1) are the halves of the one B(t-1) kept (b_prev).
+    """
+    zero = np.float32(0.0)
+    x_on = max(b, zero)
+    x_off = max(-b, zero)
+    g_on = a_rise if x_on >= max(b_prev, zero) else a_decay
+    g_off = a_rise if x_off >= max(-b_prev, zero) else a_decay
+    return (max(x_on - d_on, zero), max(x_off - d_off, zero),
+            _flush(d_on + g_on * (x_on - d_on)), _flush(d_off + g_off * (x_off - d_off)))
+
+
+@kernel
 def _lamina_rows(sc, ke, ki, w_inh, adapt, a_rise, a_decay, pe, pi):
     """Vertical half of Eq. 2, Eq. 3-4 (band-pass, ON/OFF) and Eq. 5-6.
 
@@ -218,26 +235,19 @@ def _lamina_rows(sc, ke, ki, w_inh, adapt, a_rise, a_decay, pe, pi):
     signal arrives. Writes F_on, F_off into S_FON, S_FOFF.
     """
     h, w = sc.shape[1], sc.shape[2]
-    zero = np.float32(0.0)
     tmp_e, tmp_i = sc[S_HE], sc[S_HI]
     for y in range(h):
         _col_conv(tmp_e, y, ke, pe)
         _col_conv(tmp_i, y, ki, pi)
         for x in range(w):
             b = pe[x] - w_inh * pi[x]
-            x_on = max(b, zero)
-            x_off = max(-b, zero)
-            # X_on(t-1), X_off(t-1) are the two halves of the one B(t-1) kept
-            b_prev = adapt[0, y, x]
-            g_on = a_rise if x_on >= max(b_prev, zero) else a_decay
-            g_off = a_rise if x_off >= max(-b_prev, zero) else a_decay
-            d_on = adapt[1, y, x]
-            d_off = adapt[2, y, x]
-            sc[S_FON, y, x] = max(x_on - d_on, zero)
-            sc[S_FOFF, y, x] = max(x_off - d_off, zero)
-            adapt[1, y, x] = _flush(d_on + g_on * (x_on - d_on))
-            adapt[2, y, x] = _flush(d_off + g_off * (x_off - d_off))
+            f_on, f_off, d_on, d_off = _adapt(b, adapt[0, y, x], adapt[1, y, x],
+                                              adapt[2, y, x], a_rise, a_decay)
+            sc[S_FON, y, x] = f_on
+            sc[S_FOFF, y, x] = f_off
             adapt[0, y, x] = b
+            adapt[1, y, x] = d_on
+            adapt[2, y, x] = d_off
 
 
 @kernel
@@ -289,7 +299,6 @@ def _lamina_fast(sc, pp, we, wi, w_inh, adapt, a_rise, a_decay):
     the same loop, so nothing between the passes and F goes back to memory.
     """
     h, w = sc.shape[1], sc.shape[2]
-    zero = np.float32(0.0)
     e0, e1, e2 = we[0], we[1], we[2]
     i0, i1, i2, i3, i4 = wi[0], wi[1], wi[2], wi[3], wi[4]
     for y in range(h):
@@ -303,19 +312,13 @@ def _lamina_fast(sc, pp, we, wi, w_inh, adapt, a_rise, a_decay):
                  + i3 * (pp[PP_I, yp, x + 1] + pp[PP_I, yp, x + 7])
                  + i4 * (pp[PP_I, yp, x] + pp[PP_I, yp, x + 8]))
             b = e - w_inh * i
-            x_on = max(b, zero)
-            x_off = max(-b, zero)
-            # X_on(t-1), X_off(t-1) are the two halves of the one B(t-1) kept
-            b_prev = adapt[0, y, x]
-            g_on = a_rise if x_on >= max(b_prev, zero) else a_decay
-            g_off = a_rise if x_off >= max(-b_prev, zero) else a_decay
-            d_on = adapt[1, y, x]
-            d_off = adapt[2, y, x]
-            sc[S_FON, y, x] = max(x_on - d_on, zero)
-            sc[S_FOFF, y, x] = max(x_off - d_off, zero)
-            adapt[1, y, x] = _flush(d_on + g_on * (x_on - d_on))
-            adapt[2, y, x] = _flush(d_off + g_off * (x_off - d_off))
+            f_on, f_off, d_on, d_off = _adapt(b, adapt[0, y, x], adapt[1, y, x],
+                                              adapt[2, y, x], a_rise, a_decay)
+            sc[S_FON, y, x] = f_on
+            sc[S_FOFF, y, x] = f_off
             adapt[0, y, x] = b
+            adapt[1, y, x] = d_on
+            adapt[2, y, x] = d_off
 
 
 @kernel
