@@ -31,6 +31,10 @@ __all__ = [
 COUNTS = (1, 4, 7, 16, 64)
 SIZES = ((99, 72), (198, 144), (396, 288))
 LOOP_PARTS = ("render", "see", "control", "physics", "count")
+#: The split's names for Trial.PARTS, in the words of the per-frame split:
+#: rendering, the neural vision system, behaviours and wheels, Chipmunk, events.
+SPLIT_NAMES = {"render": "render", "see": "neural", "control": "control",
+               "physics": "physics", "count": "events"}
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 
@@ -235,7 +239,7 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
         totals = dict.fromkeys(LOOP_PARTS, 0.0)
         for _ in range(frames):
             _timed_frame(trial, totals)
-        split = {part: 1e6 * totals[part] / frames for part in LOOP_PARTS}
+        split = {SPLIT_NAMES[part]: 1e6 * totals[part] / frames for part in LOOP_PARTS}
         best = None
         for _ in range(4):
             kernels = {}
@@ -303,7 +307,7 @@ def format_render(rows) -> str:
 
 
 def format_loop(rows) -> str:
-    parts = (*LOOP_PARTS, "glue")
+    parts = (*(SPLIT_NAMES[p] for p in LOOP_PARTS), "glue")
     lines = ["whole closed loop (one core); split in us per frame by part of the loop; "
              "glue: Python outside the compiled kernels (numba, Chipmunk)",
              f"{'robots':>7} {'us/frame':>9} {'robot-frames/s':>15} {'x real time':>12} "

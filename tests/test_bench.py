@@ -15,7 +15,7 @@ def test_bench_parts_report_their_figures(tmp_path):
     assert [(r["width"], r["n"]) for r in render] == [(99, 2), (198, 2)]
     loop = bench.bench_loop(counts=(2,), frames=8)
     row = loop[0]
-    assert set(row["split_us"]) == {"render", "see", "control", "physics", "count", "glue"}
+    assert set(row["split_us"]) == {"render", "neural", "control", "physics", "events", "glue"}
     assert {"render", "neural", "control", "physics"} <= set(row["kernel_us"])
     assert 0 <= row["glue_fraction"] < 1 and row["hour_seconds"] > 0
     result = {**neural, "neural_sizes": neural["neural"], "render": render,
