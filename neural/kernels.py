@@ -211,19 +211,23 @@ def _col_conv(src, y, k, out):
 
 
 @kernel
-def _adapt(b, b_prev, d_on, d_off, a_rise, a_decay):
-    """Eq. 4-6 at one pixel: the ON / OFF split of the band-pass B (Eq. 3), and
-    -> F_on, F_off and the next D_on, D_off.
+def _adapt(b, sc, adapt, y, x, a_rise, a_decay):
+    """Eq. 4-6 at pixel (y, x) of the band-pass B (Eq. 3): F_on, F_off into
+    S_FON, S_FOFF; B, D_on, D_off into adapt.
 
-    X_on(t-1), X_off(t-1) are the halves of the one B(t-1) kept (b_prev).
+    X_on(t-1), X_off(t-1) are the halves of the one B(t-1) kept in adapt[0].
     """
     zero = np.float32(0.0)
+    b_prev, d_on, d_off = adapt[0, y, x], adapt[1, y, x], adapt[2, y, x]
     x_on = max(b, zero)
     x_off = max(-b, zero)
     g_on = a_rise if x_on >= max(b_prev, zero) else a_decay
     g_off = a_rise if x_off >= max(-b_prev, zero) else a_decay
-    return (max(x_on - d_on, zero), max(x_off - d_off, zero),
-            _flush(d_on + g_on * (x_on - d_on)), _flush(d_off + g_off * (x_off - d_off)))
+    sc[S_FON, y, x] = max(x_on - d_on, zero)
+    sc[S_FOFF, y, x] = max(x_off - d_off, zero)
+    adapt[0, y, x] = b
+    adapt[1, y, x] = _flush(d_on + g_on * (x_on - d_on))
+    adapt[2, y, x] = _flush(d_off + g_off * (x_off - d_off))
 
 
 @kernel
@@ -241,13 +245,7 @@ def _lamina_rows(sc, ke, ki, w_inh, adapt, a_rise, a_decay, pe, pi):
         _col_conv(tmp_i, y, ki, pi)
         for x in range(w):
             b = pe[x] - w_inh * pi[x]
-            f_on, f_off, d_on, d_off = _adapt(b, adapt[0, y, x], adapt[1, y, x],
-                                              adapt[2, y, x], a_rise, a_decay)
-            sc[S_FON, y, x] = f_on
-            sc[S_FOFF, y, x] = f_off
-            adapt[0, y, x] = b
-            adapt[1, y, x] = d_on
-            adapt[2, y, x] = d_off
+            _adapt(b, sc, adapt, y, x, a_rise, a_decay)
 
 
 @kernel
@@ -312,13 +310,7 @@ def _lamina_fast(sc, pp, we, wi, w_inh, adapt, a_rise, a_decay):
                  + i3 * (pp[PP_I, yp, x + 1] + pp[PP_I, yp, x + 7])
                  + i4 * (pp[PP_I, yp, x] + pp[PP_I, yp, x + 8]))
             b = e - w_inh * i
-            f_on, f_off, d_on, d_off = _adapt(b, adapt[0, y, x], adapt[1, y, x],
-                                              adapt[2, y, x], a_rise, a_decay)
-            sc[S_FON, y, x] = f_on
-            sc[S_FOFF, y, x] = f_off
-            adapt[0, y, x] = b
-            adapt[1, y, x] = d_on
-            adapt[2, y, x] = d_off
+            _adapt(b, sc, adapt, y, x, a_rise, a_decay)
 
 
 @kernel
@@ -508,12 +500,12 @@ def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, tu
     """Step every robot's vision system by one frame (all arrays C-contiguous).
 
     frames (n, H, W) uint8 or float32 in [0, 255]; lum (n, H, W), ret (n, N_i,
-    H, W), adapt (n, 3, H, W) = B(t-1) (Eq. 3; X_on, X_off are its halves), D_on,
-    D_off; delay (n,
-    2, H, W) = D'_on, D'_off; primed (n,) bool; spike_hist (n, N_t, 4) int64;
-    hist_pos (1,) int64; turning (n,) float64 TR'; sc (N_SCRATCH, H, W)
-    scratch; pp (N_PADDED, H + 2 FAST_RI, W + 2 FAST_RI) zero-bordered scratch
-    of the fused lamina (its borders are never written); layers (5, H, W) filled for robot ``layer_robot`` (-1: none).
+    H, W), adapt (n, 3, H, W) = B(t-1) (Eq. 3; X_on, X_off are its halves),
+    D_on, D_off; delay (n, 2, H, W) = D'_on, D'_off; primed (n,) bool;
+    spike_hist (n, N_t, 4) int64; hist_pos (1,) int64; turning (n,) float64
+    TR'; sc (N_SCRATCH, H, W) scratch; pp (N_PADDED, H + 2 FAST_RI, W + 2
+    FAST_RI) zero-bordered scratch of the fused lamina (its borders are never
+    written); layers (5, H, W) filled for robot ``layer_robot`` (-1: none).
     Outputs: potentials (n, 4), spikes (n, 4), pattern (n,), collision (n,).
     """
     n, h, w = frames.shape
