@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from neural._jit import kernel
+from neural._jit import kernel, ordered_kernel
 from neural.params import VisionParams
 
 __all__ = [
@@ -286,7 +286,7 @@ def _vertical_fast(pp, we, wi):
                     + i4 * (p[j] + p[c + w4]))
 
 
-@kernel
+@ordered_kernel
 def _lamina_fast(sc, pp, we, wi, w_inh, adapt, a_rise, a_decay):
     """The horizontal halves of Eq. 2 on PP_E, PP_I (radius <= FAST_RE,
     FAST_RI), then Eq. 3-6, a pixel at a time, into S_FON, S_FOFF.

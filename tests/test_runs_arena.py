@@ -2,6 +2,9 @@
 
 import csv
 import json
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -20,6 +23,35 @@ def test_same_config_same_trial_bit_for_bit():
         np.testing.assert_array_equal(a.records[key], b.records[key])
     c = run_trial(TrialConfig(**{**SHORT, "seed": 4}), records=True)
     assert not np.array_equal(a.records["poses"], c.records["poses"])
+
+
+_DIGEST = """
+import hashlib
+import neural
+from runs.synthetic import make_clip
+from runs.trial import TrialConfig, run_trial
+
+digest = hashlib.sha1()
+for model in neural.MODELS:
+    run_trial(TrialConfig(model=model, robots=3, minutes=5 / 60, seed=2),
+              observer=lambda trial: digest.update(trial.out.potentials.tobytes()))
+general = neural.with_overrides(neural.VisionParams(), {
+    "lamina.excitatory_size_px": 7, "lamina.inhibitory_size_px": 13,
+    "retina.persistence_frames": 3, "medulla.correlator_count": 2})
+vision = neural.VisionSystem(general, n_robots=1)
+for frame in make_clip("looming", 20.0, seed=3):
+    digest.update(vision.step(frame[None], record=0).potentials.tobytes())
+print(digest.hexdigest())
+"""
+
+
+def test_trials_are_the_same_compiled_afresh_or_loaded_from_the_cache(tmp_path):
+    # the first run after an install compiles the kernels in-process, every
+    # later run loads them from the disk cache; both must give the same bits
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    digests = [subprocess.run([sys.executable, "-c", _DIGEST], env=env, capture_output=True,
+                              text=True, check=True).stdout for _ in range(2)]
+    assert digests[0] == digests[1] != ""
 
 
 def test_records_and_counts_are_consistent():
