@@ -4,6 +4,7 @@ Fu, Hu, Liu & Yue, Section II. Imports numpy and numba only.
 """
 
 from neural.params import (
+    COMPARISONS,
     MODELS,
     DsnParams,
     LaminaParams,
@@ -17,6 +18,7 @@ from neural.params import (
 from neural.system import NEURONS, Pattern, VisionOutput, VisionState, VisionSystem
 
 __all__ = [
+    "COMPARISONS",
     "MODELS",
     "NEURONS",
     "DsnParams",

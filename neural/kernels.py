@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from neural._jit import kernel, ordered_kernel
-from neural.params import VisionParams
+from neural.params import COMPARISONS, VisionParams
 
 __all__ = [
     "FLUSH",
@@ -37,7 +37,9 @@ C_L1 = 6  # theta_on, theta_off, theta_on_off, k_sig, delta_c, k_sp, threshold
 C_L2 = 13
 C_DSN = 20  # scale, k_sig, delta_c, k_sp, threshold
 C_N_SP, C_TURN_GAIN, C_A_TURN, C_MODEL = 25, 26, 27, 28
-N_COEF = 29
+C_COMPARE = 29  # index into COMPARISONS
+C_CEIL = 30  # spike ceilings a frame: LGMD1, LGMD2, DSN
+N_COEF = 33
 
 # Scratch planes.
 # P (Eq. 1) and the horizontal W_e / W_i passes (the general lamina only),
@@ -67,35 +69,47 @@ def gaussian_kernel_1d(size: int, sigma: float) -> np.ndarray:
 
 
 def check_lateral_kernel(params: VisionParams) -> None:
-    """The kernel applies W_l as 0.5 v v^T - 0.5 delta, v = (0.5, 1, 0.5)."""
+    """The kernel applies W_l as g (0.5 v v^T - 0.5 delta), v = (0.5, 1, 0.5),
+    g = ``medulla.lateral_scale``."""
     v = np.array([0.5, 1.0, 0.5])
     rebuilt = 0.5 * np.outer(v, v)
     rebuilt[1, 1] -= 0.5
+    rebuilt *= params.medulla.lateral_scale
     if not np.allclose(rebuilt, np.array(params.medulla.lateral_kernel)):
-        raise ValueError("medulla.lateral_kernel is not 0.5 v v^T - 0.5 delta")
+        raise ValueError("medulla.lateral_kernel is not g (0.5 v v^T - 0.5 delta)")
 
 
-def _neuron(p) -> list[float]:
-    return [p.theta_on, p.theta_off, p.theta_on_off, p.k_sig, p.delta_c, p.k_sp, p.threshold]
+def _neuron(p, g) -> list[float]:
+    # S_off = max(g L - w2 F, 0) = g max(L - (w2 / g) F, 0): the scale g of
+    # W_l moves into the weights of S_off (Eq. 8), exact when g = 1
+    return [p.theta_on, p.theta_off * g, p.theta_on_off * g, p.k_sig, p.delta_c, p.k_sp,
+            p.threshold]
 
 
 def pack_coefficients(params: VisionParams) -> np.ndarray:
-    """Every scalar the kernel needs, in the order of the C_* indices."""
-    d = params.dsn
+    """Every scalar the kernel needs, in the order of the C_* indices.
+
+    The scale g of W_l (Eq. 7) is folded in: w_1 g multiplies the unscaled
+    W_l * D'_on, w_2 / g the local OFF term, and theta_2, theta_3 take g.
+    """
+    d, m = params.dsn, params.medulla
+    g = m.lateral_scale
     values = [
         params.lamina.inhibitory_weight,
         params.rise_coefficient,
         params.decay_coefficient,
         params.delay_coefficient,
-        params.medulla.on_inhibition_bias,
-        params.medulla.off_local_bias,
-        *_neuron(params.lgmd1),
-        *_neuron(params.lgmd2),
+        m.on_inhibition_bias * g,
+        m.off_local_bias / g,
+        *_neuron(params.lgmd1, g),
+        *_neuron(params.lgmd2, g),
         d.correlator_scale, d.k_sig, d.delta_c, d.k_sp, d.threshold,
         params.recognition.collision_spikes,
         params.recognition.turning_gain,
         params.turning_coefficient,
         params.model_index,
+        COMPARISONS.index(params.recognition.comparison),
+        *params.spike_ceilings,
     ]
     coef = np.array(values, dtype=np.float64)
     assert coef.shape == (N_COEF,)
@@ -474,17 +488,46 @@ def _lobula(sum1, sum2, sum_dsn, n_px, c, pot, spk):
 
 
 @kernel
-def _switch(counts, model, n_sp):
+def _sides(hist, counts, model, c):
+    """The two sides' rates over the window (Section II.B) for the comparison
+    c[C_COMPARE] (COMPARISONS): -> (LGMD side, DSN side).
+
+    hist (N_t, 4): spikes a frame; counts (4,): their sums over the window.
+    """
+    use1 = model != 2
+    dsns = model == 0
+    compare = int(c[C_COMPARE])
+    if compare == 1:
+        # every frame's count of each side up to the LGMD side's ceiling
+        cap = c[C_CEIL + 1] + (c[C_CEIL] if use1 else 0.0)
+        lg = 0.0
+        ds = 0.0
+        for t in range(hist.shape[0]):
+            lg += min(hist[t, 1] + (hist[t, 0] if use1 else 0), cap)
+            if dsns:
+                ds += min(hist[t, 2] + hist[t, 3], cap)
+        return lg, ds
+    if compare == 2:
+        c1, c2, cd = max(c[C_CEIL], 1.0), max(c[C_CEIL + 1], 1.0), max(c[C_CEIL + 2], 1.0)
+        lg = 0.5 * (counts[0] / c1 + counts[1] / c2) if use1 else counts[1] / c2
+        ds = (counts[2] + counts[3]) / cd if dsns else 0.0
+        return lg, ds
+    lg = float(counts[1] + (counts[0] if use1 else 0))
+    ds = float(counts[2] + counts[3]) if dsns else 0.0
+    return lg, ds
+
+
+@kernel
+def _switch(counts, lg_rate, ds_rate, model, n_sp):
     """Section II.B: competition, pattern, Eq. 11 collision. Returns (pattern, col).
 
-    counts: spikes of LGMD1, LGMD2, DSN-R, DSN-L over the window. The LGMD
-    side's rate is LGMD1 + LGMD2 (LGMD2 alone for model 'lgmd2'); the DSN
-    side's is DSN-R + DSN-L (model 'lgmds+dsns' only). The side with more
-    spikes wins and silences the other.
+    counts: spikes of LGMD1, LGMD2, DSN-R, DSN-L over the window; lg_rate,
+    ds_rate: the two sides' rates (:func:`_sides`). The side with the higher
+    rate wins (ties: the LGMDs) and silences the other. Eq. 11 counts the
+    LGMD side's spikes, LGMD1 + LGMD2 (LGMD2 alone for model 'lgmd2').
     """
     lg = counts[1] + (counts[0] if model != 2 else 0)
-    ds = counts[2] + counts[3] if model == 0 else 0
-    if ds > lg:
+    if ds_rate > lg_rate:
         return (3 if counts[2] >= counts[3] else 4), False
     if counts[1] > 0:
         return 2, lg >= n_sp
@@ -555,7 +598,8 @@ def vision_step(frames, lum, ret, adapt, delay, primed, spike_hist, hist_pos, tu
             counts[j] = 0
             for t in range(n_t):
                 counts[j] += spike_hist[r, t, j]
-        p, col = _switch(counts, model, c[C_N_SP])
+        lg_rate, ds_rate = _sides(spike_hist[r], counts, model, c)
+        p, col = _switch(counts, lg_rate, ds_rate, model, c[C_N_SP])
         pattern[r] = p
         collision[r] = col
         u_dsn = potentials[r, 2] + potentials[r, 3]

@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass, field
 
 __all__ = [
+    "COMPARISONS",
     "MODELS",
     "RetinaParams",
     "LaminaParams",
@@ -30,6 +31,9 @@ __all__ = [
 
 #: The three model variants compared in the paper's Table II.
 MODELS = ("lgmds+dsns", "lgmd1+lgmd2", "lgmd2")
+
+#: How the switch compares the LGMD and DSN sides (``RecognitionParams.comparison``).
+COMPARISONS = ("raw", "capped", "normalised")
 
 
 def lowpass_coefficient(tau_ms: float, dt_ms: float) -> float:
@@ -139,17 +143,24 @@ class MedullaParams:
     correlator_count: int = 3
     """N_c (Eq. 9): correlators per cell at d, 2d, .., N_c d. Table 1: 2~4."""
 
+    lateral_scale: float = 1.0
+    """Scale of W_l (Eq. 7): W_l = scale x the group's kernel (sides 1/4,
+    corners 1/8). Table 1 gives W_l only as 1/(4~8); 0.5 puts the sides at 1/8."""
+
     def __post_init__(self):
         _check("medulla.tau_delay_ms", self.tau_delay_ms, 0.0, 1000.0)
         _check("medulla.on_inhibition_bias", self.on_inhibition_bias, 0.0, 10.0)
         _check("medulla.off_local_bias", self.off_local_bias, 0.0, 10.0)
         _check("medulla.correlator_spacing_px", self.correlator_spacing_px, 1, 16)
         _check("medulla.correlator_count", self.correlator_count, 1, 16)
+        _check("medulla.lateral_scale", self.lateral_scale, 0.1, 2.0)
 
     @property
     def lateral_kernel(self) -> tuple[tuple[float, ...], ...]:
-        """W_l (Eq. 7), from the group's published LGMD code; Table 1: 1/(4~8)."""
-        return ((1 / 8, 1 / 4, 1 / 8), (1 / 4, 0.0, 1 / 4), (1 / 8, 1 / 4, 1 / 8))
+        """W_l (Eq. 7): the group's published LGMD kernel times ``lateral_scale``."""
+        g = self.lateral_scale
+        side, corner = g / 4, g / 8
+        return ((corner, side, corner), (side, 0.0, side), (corner, side, corner))
 
     @property
     def correlator_offsets(self) -> tuple[int, ...]:
@@ -226,7 +237,8 @@ class DsnParams:
     def __post_init__(self):
         _check("dsn.correlator_scale", self.correlator_scale, 1e-9, 1e3)
         _check("dsn.k_sig", self.k_sig, 1e-3, 100.0)
-        _check("dsn.delta_c", self.delta_c, 0.0, 1.0)
+        # the mapping divides by 1 - Delta_C
+        _check("dsn.delta_c", self.delta_c, 0.0, 0.99)
         _check("dsn.k_sp", self.k_sp, 0.0, 20.0)
         _check("dsn.threshold", self.threshold, 0.0, 1.0)
 
@@ -249,11 +261,25 @@ class RecognitionParams:
     """tau_3 (Eq. 12), low-pass of TR. Table 1: 10 (unit not given; ms like
     the other time constants)."""
 
+    comparison: str = "raw"
+    """How the switch (Section II.B) weighs the two sides' spikes over the
+    window; the paper says only that the side 'with higher spiking rate' wins.
+    'raw': LGMD1 + LGMD2 against DSN-R + DSN-L, counted as they are (the
+    literal reading; a DSN can fire 8 times as often as an LGMD in a frame).
+    'capped': each side's spikes in a frame counted up to one common ceiling,
+    the LGMD side's largest count a frame (Eq. 10 at U -> 1).
+    'normalised': each neuron's count divided by its own largest count a
+    frame, the LGMD side averaged over its neurons: both sides in frames' worth
+    of their top rate. Ties go to the LGMDs in every case."""
+
     def __post_init__(self):
         _check("recognition.collision_spikes", self.collision_spikes, 1, 10_000)
         _check("recognition.window_frames", self.window_frames, 1, 1000)
         _check("recognition.turning_gain", self.turning_gain, 0.0, 1000.0)
         _check("recognition.tau_turning_ms", self.tau_turning_ms, 0.0, 100_000.0)
+        if self.comparison not in COMPARISONS:
+            raise ValueError(f"recognition.comparison must be one of {', '.join(COMPARISONS)}, "
+                             f"got {self.comparison!r}")
 
 
 @dataclass(frozen=True)
@@ -285,6 +311,15 @@ class VisionParams:
         """T_sp on each potential's own axis, columns as NEURONS: DSN-L fires below -T."""
         return (self.lgmd1.threshold, self.lgmd2.threshold,
                 self.dsn.threshold, -self.dsn.threshold)
+
+    @property
+    def spike_ceilings(self) -> tuple[int, int, int]:
+        """The most spikes a frame (Eq. 10 as U -> 1) of LGMD1, LGMD2 and a DSN."""
+        def ceiling(top, neuron):
+            return int(min(math.floor(math.exp(neuron.k_sp * (top - neuron.threshold))), 10_000))
+
+        return (ceiling(1.0 - self.lgmd1.delta_c, self.lgmd1),
+                ceiling(1.0 - self.lgmd2.delta_c, self.lgmd2), ceiling(1.0, self.dsn))
 
     @property
     def frame_interval_ms(self) -> float:

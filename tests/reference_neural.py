@@ -135,11 +135,33 @@ class ReferenceVision:
         layers = {"on": f_on, "off": f_off, "s_lgmd1": s1, "s_lgmd2": s2, "dsn": dsn_map}
         return pot, spk, pattern, col, self.turning, layers
 
+    def rates(self, c):
+        """The two sides' rates over the window, as RecognitionParams.comparison says."""
+        model, how = self.p.model, self.p.recognition.comparison
+        lgmds = [0, 1] if model != "lgmd2" else [1]
+        dsns = [2, 3] if model == "lgmds+dsns" else []
+        hist = np.array(self.spike_hist)
+        if how == "raw":
+            return float(sum(c[j] for j in lgmds)), float(sum(c[j] for j in dsns))
+        ceilings = []
+        for neuron, top in ((self.p.lgmd1, 1 - self.p.lgmd1.delta_c),
+                            (self.p.lgmd2, 1 - self.p.lgmd2.delta_c), (self.p.dsn, 1.0)):
+            ceilings.append(math.floor(math.exp(neuron.k_sp * (top - neuron.threshold))))
+        if how == "capped":
+            cap = sum(ceilings[j] for j in lgmds)
+            lg = sum(min(row[lgmds].sum(), cap) for row in hist)
+            ds = sum(min(row[dsns].sum(), cap) for row in hist) if dsns else 0
+            return float(lg), float(ds)
+        ceil = [max(ceilings[0], 1), max(ceilings[1], 1), max(ceilings[2], 1), max(ceilings[2], 1)]
+        lg = np.mean([c[j] / ceil[j] for j in lgmds])
+        ds = sum(c[j] / ceil[j] for j in dsns) if dsns else 0.0
+        return float(lg), float(ds)
+
     def switch(self, c):
         model = self.p.model
         lg = c[1] + (c[0] if model != "lgmd2" else 0)
-        ds = c[2] + c[3] if model == "lgmds+dsns" else 0
-        if ds > lg:
+        lg_rate, ds_rate = self.rates(c)
+        if ds_rate > lg_rate:
             return (3 if c[2] >= c[3] else 4), False
         if c[1] > 0:
             return 2, bool(lg >= p_nsp(self.p))

@@ -128,3 +128,39 @@ def test_kernels_match_reference_off_the_default_sizes(overrides):
     rng = np.random.default_rng(5)
     clip = _random_sequence(rng, 20, 72, 99).astype(np.float32)
     _compare(neural.with_overrides(neural.VisionParams(), overrides), clip)
+
+
+@pytest.mark.parametrize("comparison", neural.COMPARISONS)
+@pytest.mark.parametrize("model", neural.MODELS)
+def test_switch_comparisons_match_reference(comparison, model):
+    # a sensitive DSN and LGMDs so that both sides spike and compete
+    params = neural.with_overrides(neural.VisionParams(model=model), {
+        "recognition.comparison": comparison, "dsn.k_sig": 0.1, "lgmd1.k_sig": 0.2,
+        "lgmd2.k_sig": 0.2})
+    rng = np.random.default_rng(11)
+    _compare(params, _random_sequence(rng, 30, 72, 99).astype(np.float32))
+
+
+def test_lateral_scale_matches_reference():
+    params = neural.with_overrides(neural.VisionParams(), {"medulla.lateral_scale": 0.6,
+                                                           "lgmd1.theta_on_off": 0.5})
+    rng = np.random.default_rng(12)
+    _compare(params, _random_sequence(rng, 25, 72, 99).astype(np.float32))
+
+
+def test_comparisons_differ_where_they_should():
+    """A DSN at 24 spikes a frame against LGMDs at 3: raw lets the DSN win,
+    capped and normalised weigh it down to the LGMDs' scale."""
+    import neural.kernels as k
+
+    params = neural.VisionParams()
+    assert params.spike_ceilings == (3, 3, 24)
+    hist = np.array([[3, 3, 8, 0]] * 4, np.int64)  # a DSN at a third of its top rate
+    counts = hist.sum(axis=0)
+    rates = {}
+    for how in neural.COMPARISONS:
+        c = k.pack_coefficients(neural.with_overrides(params, {"recognition.comparison": how}))
+        rates[how] = k._sides(hist, counts, 0, c)
+    assert rates["raw"] == (24.0, 32.0)  # the DSN wins
+    assert rates["capped"] == (24.0, 24.0)  # a tie: the LGMDs
+    assert rates["normalised"] == pytest.approx((4.0, 4 / 3))  # frames at top rate
