@@ -21,6 +21,7 @@ from .behaviour import (
     RECESSION,
     STATE_NAMES,
     TRACKING,
+    TRACKING_MODES,
     TRANSLATION_LEFT,
     TRANSLATION_RIGHT,
     WANDERING,
@@ -32,13 +33,14 @@ from .events import (
     COUNT_KEYS,
     Event,
     EventRecorder,
-    EventRules,
     classify_avoidance,
     classify_contact,
     robots_in_view,
     success_rates,
     wall_travel,
 )
+from .neighbours import nearest_in_view
+from .rules import CONTACT_VIEWS, RULE_SET_NAMES, EventRules, rule_set
 from .world import ArenaConfig, ContactEpisode, World, arena_walls
 
 __all__ = [
@@ -60,12 +62,17 @@ __all__ = [
     "TRACKING",
     "AVOIDING",
     "STATE_NAMES",
+    "TRACKING_MODES",
     "BehaviourParams",
     "Behaviour",
     "COUNT_KEYS",
     "Event",
+    "CONTACT_VIEWS",
+    "RULE_SET_NAMES",
     "EventRules",
+    "rule_set",
     "EventRecorder",
+    "nearest_in_view",
     "classify_avoidance",
     "classify_contact",
     "robots_in_view",

@@ -17,6 +17,13 @@ flag ``Col(t)`` (Eq. 11), the turning response ``TR'`` (Eq. 12) and a
   wanders again. The last frame of a turn runs slower so the commanded
   rotation is exactly the drawn angle. Collisions (and the stuck flag) are
   ignored while avoiding, and collisions for ``collision_settle_s`` after.
+- The tracking turn (``tracking``, our option; the paper has none): Eq. 13's
+  steering turns the robot, and a turn's own optic flow fires the LGMDs
+  over a textured wall. ``"literal"`` leaves Eq. 13 alone; ``"rate_limit"``
+  clips its steering to a yaw rate of ``turn_limit_rad_s`` (a rate measured
+  open-loop not to fire the neurons); ``"efference"`` (an efference copy)
+  keeps the steering but ignores collisions while the robot's own tracking
+  turn exceeds ``turn_limit_rad_s`` and for ``efference_hold_s`` after.
 - The stuck reflex (our addition): a robot that pushes against something
   sees a static scene, its neurons cannot fire and it would push forever.
   When ``stuck`` is true (and no turn ended in the last
@@ -52,6 +59,7 @@ __all__ = [
     "TRACKING",
     "AVOIDING",
     "STATE_NAMES",
+    "TRACKING_MODES",
     "BehaviourParams",
     "Behaviour",
     "behaviour_step",
@@ -70,6 +78,9 @@ WANDERING = 0
 TRACKING = 1
 AVOIDING = 2
 STATE_NAMES = ("wandering", "tracking", "avoiding")
+
+#: How the tracking turn of Eq. 13 is kept from firing the LGMDs (see above).
+TRACKING_MODES = ("literal", "rate_limit", "efference")
 
 
 @dataclass(frozen=True)
@@ -92,6 +103,10 @@ class BehaviourParams:
     - ``reflex_refractory_s`` 1 s: after a turn ends the stuck reflex waits
       this long, so a robot still touching the obstacle it just turned away
       from drives off instead of turning again on the spot.
+    - ``tracking`` one of ``TRACKING_MODES`` (module docstring), with
+      ``turn_limit_rad_s`` (the yaw rate where it acts) and
+      ``efference_hold_s`` 0.15 s (the spike window of N_t = 4 frames and
+      one more: spikes a turn fired stay in the window that long).
     """
 
     speed_cm_s: float = 6.0
@@ -102,8 +117,19 @@ class BehaviourParams:
     avoid_max_turn_rad: float = 1.25 * math.pi
     collision_settle_s: float = 0.5
     reflex_refractory_s: float = 1.0
+    tracking: str = "literal"
+    turn_limit_rad_s: float = 0.2
+    efference_hold_s: float = 0.15
 
     def __post_init__(self):
+        if self.tracking not in TRACKING_MODES:
+            raise ValueError(f"BehaviourParams.tracking must be one of "
+                             f"{', '.join(TRACKING_MODES)}, got {self.tracking!r}")
+        for name in ("turn_limit_rad_s", "efference_hold_s"):
+            value = getattr(self, name)
+            if not (_is_number(value) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"BehaviourParams.{name} must be a finite number >= 0, "
+                                 f"got {value!r}")
         for name in ("speed_cm_s", "gain_v", "gain_w"):
             value = getattr(self, name)
             if not (_is_number(value) and math.isfinite(value)):
@@ -166,6 +192,9 @@ class Behaviour:
             p.avoid_min_turn_rad,
             p.avoid_max_turn_rad,
             p.collision_settle_s * cfg.fps,  # frames
+            TRACKING_MODES.index(p.tracking),
+            0.5 * p.turn_limit_rad_s * cfg.wheel_base_m,  # steering (m/s) at the limit
+            p.efference_hold_s * cfg.fps,  # frames
         )
         self.state = np.zeros(n, dtype=np.int64)
         self.avoid_onset = np.zeros(n, dtype=bool)
@@ -175,6 +204,8 @@ class Behaviour:
         self._turn_sign = np.zeros(n)
         # non-avoiding frames since the last turn (the reflex waits for the refractory)
         self._free_frames = np.full(n, np.inf)
+        # frames since the tracking turn last exceeded turn_limit_rad_s
+        self._calm_frames = np.full(n, np.inf)
         # each robot's uniforms (angle, direction) for its next turn; redrawn when used
         self._draws = self._rng.random((n, 2))
 
@@ -194,7 +225,7 @@ class Behaviour:
         used = behaviour_step(
             pattern, collision, turning, stuck, self._draws,
             self.turn_remaining_rad, self._turn_sign, self._free_frames, self.turn_left,
-            *self._constants, wheels, state, onset, reflex,
+            self._calm_frames, *self._constants, wheels, state, onset, reflex,
         )
         if used == _BAD_PATTERN:
             raise ValueError(f"pattern must hold integer codes 0..4, got {pattern!r}")
@@ -234,19 +265,21 @@ class Behaviour:
 
 _BAD_PATTERN = -1
 _BAD_TURNING = -2
+_RATE_LIMIT = 1  # TRACKING_MODES.index
+_EFFERENCE = 2
 
 
 @njit(cache=True)
 def behaviour_step(
     pattern, collision, turning, stuck, draws,
-    remaining, turn_sign, free_frames, turn_left,
+    remaining, turn_sign, free_frames, turn_left, calm_frames,
     forward, steer, top, turn_per_frame, refractory_frames, half_base_fps, min_turn, max_turn,
-    settle_frames, wheels, state, onset, reflex,
+    settle_frames, tracking, steer_limit, hold_frames, wheels, state, onset, reflex,
 ):
     """One frame of all robots' state machines (see the module docstring).
 
-    Updates ``remaining``, ``turn_sign``, ``free_frames`` and ``turn_left``
-    in place and fills ``wheels`` (2, n) (left, right m/s), ``state``,
+    Updates ``remaining``, ``turn_sign``, ``free_frames``, ``turn_left`` and
+    ``calm_frames`` in place and fills ``wheels`` (2, n) (left, right m/s), ``state``,
     ``onset`` and ``reflex``. Returns the number of turns started (each
     used its row of ``draws``), or a negative code for bad input, found
     before anything changes.
@@ -262,8 +295,10 @@ def behaviour_step(
         rest = remaining[i]
         onset[i] = False
         reflex[i] = False
+        # the efference copy vetoes collisions during and just after a fast own turn
+        vetoed = tracking == _EFFERENCE and calm_frames[i] < hold_frames
         if rest <= 0.0:
-            if collision[i] and free_frames[i] >= settle_frames:
+            if collision[i] and free_frames[i] >= settle_frames and not vetoed:
                 onset[i] = True
             elif stuck[i] and free_frames[i] >= refractory_frames:
                 reflex[i] = True
@@ -283,6 +318,10 @@ def behaviour_step(
             free_frames[i] = 0.0
         else:
             s = steer * turning[i]
+            fast = abs(s) > steer_limit
+            if tracking == _RATE_LIMIT and fast:
+                s = steer_limit if s > 0 else -steer_limit
+            calm_frames[i] = 0.0 if fast else calm_frames[i] + 1.0
             wheels[0, i] = min(max(forward + s, -top), top)
             wheels[1, i] = min(max(forward - s, -top), top)
             state[i] = TRACKING if pattern[i] >= TRANSLATION_RIGHT else WANDERING

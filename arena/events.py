@@ -25,7 +25,8 @@ Avoidances (classified at their onset frame, one cause each, in this order)
 
 Contacts (one per contact episode and robot involved, from the poses of
 the frame before the episode started)
-    CwR  robot-robot contact, the other robot in this robot's view;
+    CwR  robot-robot contact, the other robot in this robot's view (any part
+         of it, or its centre, as ``EventRules.contact_view`` says);
     HwR  robot-robot contact, the other robot outside the view (hit from
          behind or the side: not this robot's failure);
     CwP  robot-wall contact, the wall's nearest point within the view
@@ -47,11 +48,11 @@ its episode's ``start_frame``.
 """
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
+from .rules import EventRules
 from .world import ArenaConfig
 
 __all__ = [
@@ -85,49 +86,6 @@ HWR = "HwR"  # hit by a robot from outside its view
 HWP = "HwP"  # pushed or swept into a wall outside its view
 REFLEX = "reflex"  # stuck-reflex turn
 COUNT_KEYS = (CWR, CWP, ALR, ATR, AP, AN, HWR, HWP, REFLEX)
-
-
-@dataclass(frozen=True)
-class EventRules:
-    """Thresholds of the ground-truth rules (see the module docstring).
-
-    - ``horizon_s`` 1.5 s: how far ahead a closest approach is predicted;
-      at 6 cm/s each, two robots closing head-on are 'looming' from 22 cm.
-    - ``contact_margin_m`` 5 mm added to the touching distance ``2 r``.
-    - ``view_range_m`` 0.30 m: robots farther away (under 8 of the camera's
-      99 columns wide) are not taken as an avoidance's cause.
-    - ``wall_ahead_m`` 0.15 m: a wall is 'close ahead' when the robot would
-      touch it after this much straight travel (2.5 s at 6 cm/s, 1.5 s at
-      10 cm/s). The LGMDs fire for a wall 8-15 cm ahead; with 0.10 m a third
-      of the wall avoidances in closed loop fell just beyond it and counted
-      as having no cause.
-    - ``wall_view_margin_deg`` 30 degrees (see CwP).
-    """
-
-    horizon_s: float = 1.5
-    contact_margin_m: float = 0.005
-    view_range_m: float = 0.30
-    wall_ahead_m: float = 0.15
-    wall_view_margin_deg: float = 30.0
-
-    def __post_init__(self):
-        for name in ("horizon_s", "view_range_m", "wall_ahead_m"):
-            value = getattr(self, name)
-            if not (_number(value) and value > 0):
-                raise ValueError(f"EventRules.{name} must be a number > 0, got {value!r}")
-        for name in ("contact_margin_m", "wall_view_margin_deg"):
-            value = getattr(self, name)
-            if not (_number(value) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"EventRules.{name} must be a finite number >= 0, got {value!r}")
-        if self.wall_view_margin_deg >= 180:
-            raise ValueError(
-                f"EventRules.wall_view_margin_deg must be < 180, got {self.wall_view_margin_deg!r}"
-            )
-
-
-def _number(value):
-    numeric = isinstance(value, (int, float, np.integer, np.floating))
-    return numeric and not isinstance(value, bool) and not math.isnan(value)
 
 
 class Event(NamedTuple):
@@ -218,8 +176,13 @@ def classify_contact(episode, poses, walls, config, rules):
         return [(i, CWP if seen else HWP, w)]
     out = []
     for i, j in ((episode.robot, episode.other_robot), (episode.other_robot, episode.robot)):
-        seen, _ = robots_in_view(i, poses, config)
-        out.append((i, CWR if seen[j] else HWR, j))
+        if rules.contact_view == "centre":
+            x, y, heading = poses[i]
+            bearing = _bearing(poses[j, 0] - x, poses[j, 1] - y, heading)
+            seen_j = abs(float(bearing)) <= config.half_fov_rad
+        else:
+            seen_j = robots_in_view(i, poses, config)[0][j]
+        out.append((i, CWR if seen_j else HWR, j))
     return out
 
 
@@ -238,18 +201,29 @@ def _ratio(num, den):
 
 
 class EventRecorder:
-    """Counts the events of one trial, per robot (see the module docstring)."""
+    """Counts the events of one trial, per robot (see the module docstring).
 
-    def __init__(self, config=None, rules=None):
+    ``rules`` decide :attr:`events` and :meth:`counts`; ``alternatives``
+    (name -> :class:`EventRules`) label the same events again, each under
+    its own rules: ``causes[name]`` holds one (cause, other) per event of
+    :attr:`events`, ``counts(name)`` their totals.
+    """
+
+    def __init__(self, config=None, rules=None, alternatives=None):
         self.config = ArenaConfig() if config is None else config
         self.rules = EventRules() if rules is None else rules
         if not isinstance(self.config, ArenaConfig):
             raise ValueError(f"config must be an ArenaConfig, got {type(self.config).__name__}")
-        if not isinstance(self.rules, EventRules):
-            raise ValueError(f"rules must be EventRules, got {type(self.rules).__name__}")
+        self.alternatives = dict(alternatives or {})
+        for rules in (self.rules, *self.alternatives.values()):
+            if not isinstance(rules, EventRules):
+                raise ValueError(f"rules must be EventRules, got {type(rules).__name__}")
         n = self.config.n_robots
         self._counts = {key: np.zeros(n, dtype=np.int64) for key in COUNT_KEYS}
+        self._alt_counts = {name: {key: np.zeros(n, dtype=np.int64) for key in COUNT_KEYS}
+                            for name in self.alternatives}
         self.events = []  # every event so far
+        self.causes = {name: [] for name in self.alternatives}
         self._frame = None
         self._seen = 0
 
@@ -283,31 +257,48 @@ class EventRecorder:
 
     def _avoidances(self, world, ctrl, frame, new):
         for r in np.flatnonzero(ctrl.reflex_onset).tolist():
-            self._add(new, Event(frame, r, "reflex", REFLEX, -1))
+            self._add(new, Event(frame, r, "reflex", REFLEX, -1),
+                      {name: (REFLEX, -1) for name in self.alternatives})
         onsets = np.flatnonzero(ctrl.avoid_onset).tolist()
         if onsets:
             # decided on the frame before the step that just ran
             poses, vel = world.previous_poses(), world.previous_velocities()
-            cfg, rules = self.config, self.rules
+            cfg = self.config
             for r in onsets:
-                cause, other = classify_avoidance(r, poses, vel, world.walls, cfg, rules)
-                self._add(new, Event(frame, r, "avoid", cause, other))
+                cause, other = classify_avoidance(r, poses, vel, world.walls, cfg, self.rules)
+                alt = {name: classify_avoidance(r, poses, vel, world.walls, cfg, rules)
+                       for name, rules in self.alternatives.items()}
+                self._add(new, Event(frame, r, "avoid", cause, other), alt)
 
     def _contacts(self, world, episodes, new):
         before, walls = world.previous_poses(), world.walls
         for episode in episodes:
             causes = classify_contact(episode, before, walls, self.config, self.rules)
-            for robot, cause, other in causes:
-                self._add(new, Event(episode.start_frame, robot, "contact", cause, other))
+            alt = {name: classify_contact(episode, before, walls, self.config, rules)
+                   for name, rules in self.alternatives.items()}
+            for k, (robot, cause, other) in enumerate(causes):
+                self._add(new, Event(episode.start_frame, robot, "contact", cause, other),
+                          {name: alt[name][k][1:] for name in alt})
 
-    def _add(self, new, event):
+    def _add(self, new, event, alt):
         self._counts[event.cause][event.robot] += 1
+        for name, (cause, other) in alt.items():
+            self._alt_counts[name][cause][event.robot] += 1
+            self.causes[name].append((cause, other))
         new.append(event)
 
-    def counts(self):
-        """Totals over robots: ``{key: int}`` for every key of ``COUNT_KEYS``."""
-        return {key: int(v.sum()) for key, v in self._counts.items()}
+    def counts(self, name=None):
+        """Totals over robots: ``{key: int}`` for every key of ``COUNT_KEYS``,
+        under ``rules`` or under the alternative ``name``."""
+        return {key: int(v.sum()) for key, v in self._counted(name).items()}
 
-    def counts_per_robot(self):
+    def counts_per_robot(self, name=None):
         """``{key: (n,) int64 array}`` for every key of ``COUNT_KEYS``."""
-        return {key: v.copy() for key, v in self._counts.items()}
+        return {key: v.copy() for key, v in self._counted(name).items()}
+
+    def _counted(self, name):
+        if name is None:
+            return self._counts
+        if name not in self._alt_counts:
+            raise ValueError(f"no alternative rules named {name!r}")
+        return self._alt_counts[name]

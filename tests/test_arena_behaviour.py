@@ -216,11 +216,14 @@ def test_folded_wheel_speeds_match_the_drive_functions():
 
 
 def _reference_step(pattern, collision, turning, stuck, draws, remaining, turn_sign, free_frames,
-                    turn_left, forward, steer, top, turn_per_frame, refractory_frames,
-                    half_base_fps, min_turn, max_turn, settle_frames):
+                    turn_left, calm, forward, steer, top, turn_per_frame, refractory_frames,
+                    half_base_fps, min_turn, max_turn, settle_frames, tracking, steer_limit,
+                    hold_frames):
     """Slow, obvious NumPy version of ``arena.behaviour.behaviour_step``; returns new arrays."""
+    mode = arena.TRACKING_MODES[tracking]
+    vetoed = (mode == "efference") & (calm < hold_frames)
     free = remaining <= 0.0
-    onset = free & collision & (free_frames >= settle_frames)
+    onset = free & collision & (free_frames >= settle_frames) & ~vetoed
     reflex = free & ~onset & stuck & (free_frames >= refractory_frames)
     start = onset | reflex
     remaining = np.where(start, max_turn - (max_turn - min_turn) * draws[:, 0], remaining)
@@ -228,41 +231,66 @@ def _reference_step(pattern, collision, turning, stuck, draws, remaining, turn_s
     turn_sign = np.where(start, np.where(turn_left, half_base_fps, -half_base_fps), turn_sign)
     avoiding = remaining > 0.0
     rot = np.where(avoiding, np.minimum(remaining, turn_per_frame), 0.0)
-    left = np.where(avoiding, -rot * turn_sign, np.clip(forward + steer * turning, -top, top))
-    right = np.where(avoiding, rot * turn_sign, np.clip(forward - steer * turning, -top, top))
+    s = steer * turning
+    fast = np.abs(s) > steer_limit
+    if mode == "rate_limit":
+        s = np.clip(s, -steer_limit, steer_limit)
+    calm = np.where(avoiding, calm, np.where(fast, 0.0, calm + 1.0))
+    left = np.where(avoiding, -rot * turn_sign, np.clip(forward + s, -top, top))
+    right = np.where(avoiding, rot * turn_sign, np.clip(forward - s, -top, top))
     tracking = pattern >= arena.TRANSLATION_RIGHT
     state = np.where(avoiding, arena.AVOIDING, np.where(tracking, arena.TRACKING, arena.WANDERING))
     free_frames = np.where(avoiding, 0.0, free_frames + 1.0)
     return (left, right, state, onset, reflex, remaining - rot, turn_sign, free_frames, turn_left,
-            int(start.sum()))
+            calm, int(start.sum()))
 
 
-def test_kernel_matches_the_numpy_reference():
+@pytest.mark.parametrize("tracking", arena.TRACKING_MODES)
+def test_kernel_matches_the_numpy_reference(tracking):
     from arena.behaviour import behaviour_step
 
     n, rng = 6, np.random.default_rng(1)
-    ctrl = _ctrl(10.0, n=n)
+    ctrl = _ctrl(10.0, n=n, gain_w=0.1, tracking=tracking, turn_limit_rad_s=0.3)
     remaining, turn_sign = np.zeros(n), np.zeros(n)
     free_frames, turn_left = np.full(n, np.inf), np.zeros(n, dtype=bool)
+    calm = np.full(n, np.inf)
     starts = 0
     for _ in range(600):
         pattern = rng.integers(0, 5, n)
         collision, stuck = rng.random(n) < 0.05, rng.random(n) < 0.1
-        turning = rng.normal(0, 1.5, n)
+        turning = rng.normal(0, 6.0, n)
         draws = rng.random((n, 2))
         expected = _reference_step(pattern, collision, turning, stuck, draws, remaining, turn_sign,
-                                   free_frames, turn_left, *ctrl._constants)
+                                   free_frames, turn_left, calm, *ctrl._constants)
         wheels = np.empty((2, n))
         state, onset, reflex = np.empty(n, dtype=np.int64), np.empty(n, bool), np.empty(n, bool)
         used = behaviour_step(pattern, collision, turning, stuck, draws, remaining, turn_sign,
-                              free_frames, turn_left, *ctrl._constants,
+                              free_frames, turn_left, calm, *ctrl._constants,
                               wheels, state, onset, reflex)
         got = (wheels[0], wheels[1], state, onset, reflex, remaining, turn_sign, free_frames,
-               turn_left, used)
+               turn_left, calm, used)
         for a, b in zip(got, expected):
             np.testing.assert_array_equal(a, b)
         starts += used
     assert starts > 50
+
+
+def test_rate_limit_caps_the_tracking_turn_and_efference_vetoes_collisions():
+    base = 0.035
+    full = _ctrl(10.0, n=1, gain_w=0.1)
+    capped = _ctrl(10.0, n=1, gain_w=0.1, tracking="rate_limit", turn_limit_rad_s=0.2)
+    right = np.array([arena.TRANSLATION_RIGHT])
+    for ctrl, rate in ((full, 2 * 0.1 * 12.0 / 100 / base), (capped, 0.2)):
+        left_w, right_w = ctrl.step(right, np.array([False]), np.array([12.0]), np.array([False]))
+        assert (left_w - right_w)[0] / base == pytest.approx(rate)
+    eff = _ctrl(10.0, n=1, gain_w=0.1, tracking="efference", turn_limit_rad_s=0.2)
+    eff.step(right, np.array([False]), np.array([12.0]), np.array([False]))  # a fast turn
+    eff.step(IDLE[:1], np.array([True]), np.array([0.0]), np.array([False]))
+    assert not eff.avoid_onset[0]  # vetoed: the turn's own flow
+    for _ in range(5):
+        eff.step(IDLE[:1], np.array([False]), np.array([0.0]), np.array([False]))
+    eff.step(IDLE[:1], np.array([True]), np.array([0.0]), np.array([False]))
+    assert eff.avoid_onset[0]  # calm again: the collision counts
 
 
 def test_bad_input_changes_nothing():

@@ -210,3 +210,80 @@ def test_same_seed_same_events():
     assert events_a == events_b and np.array_equal(poses_a, poses_b) and len(events_a) > 5
     events_c, _ = run(12)
     assert events_c != events_a
+
+
+def test_named_rule_sets():
+    assert arena.RULE_SET_NAMES[0] == "strict" and arena.rule_set("strict") == arena.EventRules()
+    video = arena.rule_set("video")
+    assert video.contact_margin_m == 0.04 and video.contact_view == "centre"
+    with pytest.raises(ValueError, match="unknown rule set 'nope'"):
+        arena.rule_set("nope")
+    with pytest.raises(ValueError, match="contact_view"):
+        arena.EventRules(contact_view="half")
+
+
+def test_near_miss_is_alr_only_under_the_video_rule():
+    # robot 1 crosses 6 cm ahead of a still robot 0: a 2 cm gap at the closest
+    poses = np.array([[0.2, 0.3, 0.0], [0.26, 0.27, math.pi / 2]])
+    vel = _velocities(poses, [0.0, 0.1])
+    video = arena.rule_set("video")
+    assert arena.classify_avoidance(0, poses, vel, WALLS, CFG2, RULES) == ("ATR", 1)
+    assert arena.classify_avoidance(0, poses, vel, WALLS, CFG2, video) == ("ALR", 1)
+
+
+def test_contact_at_the_edge_of_the_view_is_cwr_only_under_the_strict_rule():
+    # robot 1 touches robot 0 at 50 degrees off its heading: its edge is in view, its centre not
+    a = math.radians(50)
+    poses = np.array([[0.3, 0.3, 0.0], [0.3 + 0.04 * math.cos(a), 0.3 + 0.04 * math.sin(a), math.pi]])
+    episode = arena.ContactEpisode(10, -1, 0, 1, -1)
+    strict = arena.classify_contact(episode, poses, WALLS, CFG2, RULES)
+    video = arena.classify_contact(episode, poses, WALLS, CFG2, arena.rule_set("video"))
+    assert strict[0] == (0, "CwR", 1) and video[0] == (0, "HwR", 1)
+
+
+def test_recorder_labels_every_event_under_each_rule_set():
+    cfg = arena.ArenaConfig(n_robots=4)
+    world = arena.World(cfg, seed=3)
+    ctrl = arena.Behaviour(arena.BehaviourParams(speed_cm_s=10.0), n_robots=4, seed=4, config=cfg)
+    rec = arena.EventRecorder(cfg, alternatives={"video": arena.rule_set("video")})
+    rng = np.random.default_rng(5)
+    for _ in range(1500):
+        pattern = np.full(4, arena.LOOMING)
+        ctrl.step(pattern, rng.random(4) < 0.03, np.zeros(4), world.stuck())
+        world.set_wheels(*ctrl_wheels(ctrl, cfg))
+        world.step()
+        rec.update(world, ctrl)
+    assert len(rec.causes["video"]) == len(rec.events) > 20
+    for event, (cause, _) in zip(rec.events, rec.causes["video"]):
+        assert (event.event == "contact") == (cause in ("CwR", "HwR", "CwP", "HwP"))
+    strict, video = rec.counts(), rec.counts("video")
+    assert sum(strict.values()) == sum(video.values())
+    assert video["ALR"] >= strict["ALR"]  # a looser looming rule
+    with pytest.raises(ValueError, match="no alternative rules named 'x'"):
+        rec.counts("x")
+
+
+def ctrl_wheels(ctrl, cfg):
+    # the controller's last wheels, rebuilt from its state for this test's open loop
+    forward = ctrl.params.speed_cm_s / 100.0
+    turning = ctrl.state == arena.AVOIDING
+    spin = np.where(ctrl.turn_left, 1.0, -1.0) * 0.1 * turning
+    return np.where(turning, -spin, forward), np.where(turning, spin, forward)
+
+
+def test_nearest_in_view_geometry():
+    # robot 1 crosses 20 cm ahead from left to right at 10 cm/s; robot 0 still
+    poses = np.array([[0.2, 0.3, 0.0], [0.4, 0.35, -math.pi / 2], [0.5, 0.3, 0.0]])
+    vel = _velocities(poses, [0.0, 0.1, 0.0])
+    n = arena.nearest_in_view(0, poses, vel, arena.ArenaConfig(n_robots=3))
+    assert n.other == 1 and n.distance_m == pytest.approx(math.hypot(0.2, 0.05))
+    assert n.bearing_rad == pytest.approx(math.atan2(0.05, 0.2))
+    # d(bearing)/dt = (p x u) / |p|^2 = (0.2 * -0.1) / 0.0425
+    assert n.bearing_rate_rad_s == pytest.approx(-0.02 / 0.0425)
+    assert n.closest_gap_m == pytest.approx(0.2 - 0.04) and n.closest_time_s == pytest.approx(0.5)
+    # the observer's own turn moves the bearing the other way
+    vel[0, 2] = 0.3
+    turning = arena.nearest_in_view(0, poses, vel, arena.ArenaConfig(n_robots=3))
+    assert turning.bearing_rate_rad_s == pytest.approx(-0.02 / 0.0425 - 0.3)
+    alone = arena.nearest_in_view(0, poses[:1], vel[:1], arena.ArenaConfig(n_robots=1))
+    assert alone.other == -1 and math.isnan(alone.distance_m)
