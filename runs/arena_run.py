@@ -8,20 +8,32 @@ import pathlib
 
 import numpy as np
 
+from runs.onsets import EXPLAIN_COLUMNS
 from runs.trial import TrialConfig, TrialResult, run_trial
 
-__all__ = ["run_arena", "write_events", "write_frames"]
+__all__ = ["EVENT_COLUMNS", "event_columns", "run_arena", "write_events", "write_frames"]
 
 EVENT_COLUMNS = ("frame", "robot", "event", "cause", "other")
 
 
-def write_events(path, events) -> None:
+def event_columns(result: TrialResult) -> tuple[str, ...]:
+    """events.csv's header: the event, its cause under each further rule set
+    (``cause_<name>``), and what preceded an avoidance (runs.onsets)."""
+    return (*EVENT_COLUMNS, *(f"cause_{name}" for name in result.causes_by_rules),
+            *EXPLAIN_COLUMNS)
+
+
+def write_events(path, result: TrialResult) -> None:
     """events.csv: one row per counted event (avoidance onsets, contacts, reflexes)."""
+    alternatives = list(result.causes_by_rules.values())
+    explanations = result.explanations or [None] * len(result.events)
     with open(path, "w", newline="") as handle:
         out = csv.writer(handle)
-        out.writerow(EVENT_COLUMNS)
-        for event in events:
-            out.writerow(event)
+        out.writerow(event_columns(result))
+        for k, event in enumerate(result.events):
+            why = explanations[k] or {}
+            out.writerow([*event, *(causes[k] for causes in alternatives),
+                          *(why.get(name, "") for name in EXPLAIN_COLUMNS)])
 
 
 def write_frames(path, result: TrialResult) -> None:
@@ -54,7 +66,7 @@ def run_arena(config: TrialConfig, out_dir, frames=True, observer=None, layers_o
     result = run_trial(config, records=frames, observer=observer, layers_of=layers_of)
     summary = result.summary()
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
-    write_events(out_dir / "events.csv", result.events)
+    write_events(out_dir / "events.csv", result)
     if frames:
         write_frames(out_dir / "frames.parquet", result)
     return summary

@@ -16,7 +16,7 @@ __all__ = ["main"]
 def _cmd_video(args) -> int:
     from runs.video import run_video
 
-    params = _vision_params(args.model)
+    params = _vision_params(args.model, profile_of(args)["vision"])
     info = run_video(args.file, args.out, params, native=args.native)
     print(f"{info['frames']} frames ({info['size'][0]} x {info['size'][1]}), "
           f"spikes {info['spikes']}, confirmed collisions {info['collisions']}")
@@ -24,13 +24,30 @@ def _cmd_video(args) -> int:
     return 0
 
 
-def _vision_params(model):
+def _vision_params(model, overrides=None):
     import neural
 
     try:
-        return neural.VisionParams(model=model)
+        return neural.with_overrides(neural.VisionParams(model=model), overrides or {})
     except ValueError as error:
         raise UserError(str(error)) from None
+
+
+def profile_of(args) -> dict:
+    """The --profile's {"trial": ..., "vision": ...} (runs.profile), a user error if unknown."""
+    from runs.profile import DEFAULT_PROFILE, load_profile
+
+    try:
+        return load_profile(getattr(args, "profile", None) or DEFAULT_PROFILE)
+    except ValueError as error:
+        raise UserError(str(error)) from None
+
+
+def profile_argument(parser) -> None:
+    from runs.profile import DEFAULT_PROFILE, PROFILES
+
+    parser.add_argument("--profile", help=f"modelling profile: {', '.join(PROFILES)} "
+                                          f"(default {DEFAULT_PROFILE}; README, Modelling choices)")
 
 
 def _cmd_bench(args) -> int:
@@ -65,9 +82,13 @@ def _cmd_bench(args) -> int:
 
 def _cmd_demo(args) -> int:
     from runs import demo
+    from runs.settings import trial_config
 
-    with _observed(args, demo.DEMO) as observer:
-        demo.run_demo(args.out, observer=observer, layers_of=_layers_of(args))
+    profile = profile_of(args)
+    fields = {**demo.DEMO.to_dict(), **profile["trial"], "vision": profile["vision"]}
+    config = trial_config(**fields)
+    with _observed(args, config) as observer:
+        demo.run_demo(args.out, observer=observer, layers_of=_layers_of(args), config=config)
     return 0
 
 
@@ -136,7 +157,8 @@ def _settings(args, allowed_extra=()) -> tuple[dict, dict]:
     if args.config:
         allowed = set(TRIAL_OPTIONS.values()) | set(TRIAL_OPTIONS) | set(allowed_extra)
         file = load_toml(args.config, allowed)
-    trial = dict(file.get("trial", {}))
+    profile = profile_of(args)
+    trial = {**profile["trial"], **file.get("trial", {})}
     options = {}
     for key, value in file.items():
         if key in ("trial", "vision"):
@@ -155,8 +177,9 @@ def _settings(args, allowed_extra=()) -> tuple[dict, dict]:
         value = getattr(args, dest, None)
         if value is not None:
             options[dest] = value
-    if file.get("vision"):
-        trial["vision"] = file["vision"]
+    vision = {**profile["vision"], **file.get("vision", {})}
+    if vision:
+        trial["vision"] = vision
     return trial, options
 
 
@@ -195,7 +218,7 @@ def _cmd_table(args) -> int:
     from runs.settings import trial_config
     from runs.table import MODELS, ROBOTS, SPEEDS, run_table
 
-    fields, options = _settings(args, ("seeds", "workers", "scheduler", "models",
+    fields, options = _settings(args, ("seeds", "first_seed", "workers", "scheduler", "models",
                                        "robot_counts", "speeds"))
     base = trial_config(**{k: v for k, v in fields.items()
                            if k not in ("model", "robots", "speed_cm_s", "seed")})
@@ -206,15 +229,18 @@ def _cmd_table(args) -> int:
         trial_config(**{**dataclasses.asdict(base), "vision": dict(base.vision), "model": model})
     if not isinstance(seeds, int) or seeds < 1:
         raise UserError(f"seeds must be an int >= 1, got {seeds!r}")
+    first_seed = options.get("first_seed", 1)
+    if not isinstance(first_seed, int) or not 0 <= first_seed < 2**31 - seeds:
+        raise UserError(f"first_seed must be an int >= 0, got {first_seed!r}")
     t0 = time.perf_counter()
-    rows, files = run_table(args.out, minutes=minutes, seeds=seeds,
+    rows, files = run_table(args.out, minutes=minutes, seeds=seeds, first_seed=first_seed,
                             workers=options.get("workers"), scheduler=options.get("scheduler"),
                             resume=args.resume, base=base, models=models,
                             robots=tuple(options.get("robot_counts", ROBOTS)),
                             speeds=tuple(options.get("speeds", SPEEDS)))
     print(pathlib.Path(files["md"]).read_text())
     print(f"{len(rows)} rows in {time.perf_counter() - t0:.1f} s; "
-          f"wrote {files['md']}, {files['csv']} and {files['png']}")
+          f"wrote {files['md']}, {files['csv']}, {files['rules_csv']} and {files['png']}")
     return 0
 
 
@@ -226,6 +252,7 @@ def _trial_arguments(parser, minutes_default_help):
     parser.add_argument("--seed", type=int, help="random seed (default 0)")
     parser.add_argument("--texture", help="wall texture: stripes (default), checkers, random")
     parser.add_argument("--config", help="a TOML file with the same settings")
+    profile_argument(parser)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -237,6 +264,7 @@ def _parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser("demo", help="the main job on an embedded default")
     demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
+    profile_argument(demo)
     _observer_arguments(demo)
     demo.set_defaults(run=_cmd_demo)
 
@@ -246,6 +274,7 @@ def _parser() -> argparse.ArgumentParser:
     video.add_argument("--native", action="store_true",
                        help="keep the video's size instead of resizing to 99 x 72")
     video.add_argument("--model", default="lgmds+dsns", help="model variant")
+    profile_argument(video)
     video.set_defaults(run=_cmd_video)
 
     arena_cmd = sub.add_parser("arena", help="one closed-loop arena trial")
@@ -259,6 +288,8 @@ def _parser() -> argparse.ArgumentParser:
     table = sub.add_parser("table", help="the paper's Table II over many trials")
     table.add_argument("--minutes", type=float, help="simulated minutes per trial (default 1)")
     table.add_argument("--seeds", type=int, help="seeds per setting (default 1); rates pool them")
+    table.add_argument("--first-seed", dest="first_seed", type=int,
+                       help="the first seed (default 1): seeds first .. first + seeds - 1")
     table.add_argument("--out", required=True, help="output folder")
     table.add_argument("--workers", type=int, help="local worker processes (default: every core)")
     table.add_argument("--scheduler", help="a Dask scheduler address (tcp://host:port)")
@@ -268,11 +299,13 @@ def _parser() -> argparse.ArgumentParser:
                        help="robot counts (default: 4 7)")
     table.add_argument("--speeds", type=float, nargs="+", help="speeds in cm/s (default: 6 10)")
     table.add_argument("--config", help="a TOML file with the same settings")
+    profile_argument(table)
     table.set_defaults(run=_cmd_table, texture=None)
 
-    from runs import openloop
+    from runs import cli_fidelity, openloop
 
     openloop.register(sub)
+    cli_fidelity.register(sub)
 
     bench = sub.add_parser("bench", help="throughput of the kernels")
     bench.add_argument("what", nargs="?", default="all",

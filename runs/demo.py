@@ -13,17 +13,18 @@ __all__ = ["DEMO", "run_demo"]
 DEMO = TrialConfig(model="lgmds+dsns", robots=4, speed_cm_s=10.0, minutes=2.0, seed=1)
 
 
-def run_demo(out="out/demo", observer=None, layers_of=None) -> dict:
-    """Run DEMO into ``out``; ``observer(trial)`` is called after every frame (as in run_trial)."""
+def run_demo(out="out/demo", observer=None, layers_of=None, config=DEMO) -> dict:
+    """Run ``config`` (DEMO, or DEMO under a profile) into ``out``; ``observer(trial)``
+    is called after every frame (as in run_trial)."""
     out = pathlib.Path(out)
-    summary = run_arena(DEMO, out, observer=observer, layers_of=layers_of)
+    summary = run_arena(config, out, observer=observer, layers_of=layers_of)
     counts = ", ".join(f"{k} {v}" for k, v in summary["counts"].items())
 
     def pct(x):
         return "n/a" if x is None else f"{100 * x:.1f}%"
 
-    print(f"demo: {DEMO.robots} Colias robots, {DEMO.model}, {DEMO.speed_cm_s:g} cm/s, "
-          f"{DEMO.minutes:g} simulated minutes ({summary['frames']} frames) "
+    print(f"demo: {config.robots} Colias robots, {config.model}, {config.speed_cm_s:g} cm/s, "
+          f"{config.minutes:g} simulated minutes ({summary['frames']} frames) "
           f"in {summary['wall_seconds']:.1f} s")
     print(f"counts: {counts}")
     print(f"SR1 = AP/(AP+CwP) = {pct(summary['sr1'])}, SR2 = ALR/(ALR+ATR+CwR) = {pct(summary['sr2'])}")

@@ -181,8 +181,9 @@ def _check_pattern(pattern) -> str:
     return pattern
 
 
-def _vision_params(model, fps) -> neural.VisionParams:
-    return neural.VisionParams(model=model, fps=fps)  # names an unknown model
+def _vision_params(model, fps, vision=None) -> neural.VisionParams:
+    # names an unknown model or override
+    return neural.with_overrides(neural.VisionParams(model=model, fps=fps), dict(vision or {}))
 
 
 # ---------------------------------------------------------------- paths
@@ -288,16 +289,17 @@ def _speed_key(speed_cm_s) -> int:
 
 
 def run_course(pattern, speed_cm_s, repeats=1, seed=0, model="lgmds+dsns",
-               scene: Scene | None = None, hook=None) -> Course:
+               scene: Scene | None = None, hook=None, vision=None) -> Course:
     """One open-loop course (``looming``, ``recession``, ``right``, ``left``), all repeats.
 
     The observer sits at ``scene.observer_*`` facing +x; ``right`` moves the
     stimulus across the view from the observer's left to its right.
+    ``vision``: vision parameter overrides by dotted name (a profile's).
     """
     scene = scene or Scene()
     pattern, speed = _check_pattern(pattern), _check_speed(speed_cm_s)
     repeats, seed = _check_repeats(repeats), _check_seed(seed)
-    params = _vision_params(model, scene.fps)
+    params = _vision_params(model, scene.fps, vision)
     entropy = (seed, _OPENLOOP, PATTERNS.index(pattern), _speed_key(speed))
     rng = np.random.default_rng(entropy)
     starts, ends = _straight_paths(scene, pattern, repeats, rng)
@@ -327,25 +329,27 @@ def _angular_course(scene, angle_deg, speed, repeats, seed, params, hook=None) -
 
 
 def openloop_grid(patterns=PATTERNS, speeds=GRID_SPEEDS_CM_S, repeats=10, seed=0,
-                  model="lgmds+dsns", scene: Scene | None = None, hook=None) -> dict:
+                  model="lgmds+dsns", scene: Scene | None = None, hook=None,
+                  vision=None) -> dict:
     """Fig. 5: ``{(pattern, speed_cm_s): Course}`` over every pattern and speed."""
     for p in patterns:
         _check_pattern(p)
     for s in speeds:
         _check_speed(s)
-    return {(p, float(s)): run_course(p, s, repeats, seed, model, scene, hook)
+    return {(p, float(s)): run_course(p, s, repeats, seed, model, scene, hook, vision)
             for s in speeds for p in patterns}
 
 
 def angular_sweep(angles_deg=ANGLES_DEG, speed_cm_s=DEFAULT_SPEED_CM_S, repeats=10, seed=0,
-                  model="lgmds+dsns", scene: Scene | None = None, hook=None) -> dict:
+                  model="lgmds+dsns", scene: Scene | None = None, hook=None,
+                  vision=None) -> dict:
     """Fig. 6: ``{angle_deg: Course}``, straight approaches from each angle off the axis.
 
     Positive angles come from the observer's left (counter-clockwise of its heading).
     """
     scene = scene or Scene()
     speed, repeats, seed = _check_speed(speed_cm_s), _check_repeats(repeats), _check_seed(seed)
-    params = _vision_params(model, scene.fps)
+    params = _vision_params(model, scene.fps, vision)
     for a in angles_deg:
         if isinstance(a, bool) or not isinstance(a, (int, np.integer)) or not -90 < a < 90:
             raise ValueError(f"angles must be whole degrees in (-90, 90), got {a!r}")
@@ -394,10 +398,16 @@ def _checked_args(args) -> Scene:
         _check_speed(args.speed)
     _check_repeats(args.repeats)
     _check_seed(args.seed)
-    _vision_params(args.model, Scene().fps)
+    _vision_params(args.model, Scene().fps, _profile_vision(args))
     if not _finite(args.stop_gap) or not 0 <= args.stop_gap < 40:
         raise ValueError(f"stop gap must be in [0, 40) cm, got {args.stop_gap!r}")
     return Scene(near_gap_m=args.stop_gap / 100.0)
+
+
+def _profile_vision(args) -> dict:
+    from runs.cli import profile_of
+
+    return profile_of(args)["vision"]
 
 
 def _run_single(args, scene, out) -> list:
@@ -405,7 +415,8 @@ def _run_single(args, scene, out) -> list:
 
     speed = DEFAULT_SPEED_CM_S if args.speed is None else args.speed
     with _recorder(args, scene) as hook:
-        course = run_course(args.pattern, speed, args.repeats, args.seed, args.model, scene, hook)
+        course = run_course(args.pattern, speed, args.repeats, args.seed, args.model, scene, hook,
+                            _profile_vision(args))
     n = int(course.frames[0])
     write_course_csv(out / "course.csv", course)
     plot_potentials(out / "course.png", course.potentials[0, :n], course.spikes[0, :n],
@@ -424,7 +435,7 @@ def _run_all(args, scene, out) -> list:
 
     with _recorder(args, scene) as hook:
         grid = openloop_grid(PATTERNS, GRID_SPEEDS_CM_S, args.repeats, args.seed, args.model,
-                             scene, hook)
+                             scene, hook, _profile_vision(args))
     rows = (row for (p, s), c in grid.items() for row in _count_rows((p, f"{s:g}"), c))
     _write_rows(out / "spikes.csv", ("pattern", "speed_cm_s", "repeat", *neural.NEURONS), rows)
     plot_spike_grid(out / "fig5.png", {k: c.counts for k, c in grid.items()},
@@ -470,7 +481,7 @@ def _cmd_angular(args) -> int:
         raise UserError(str(error)) from None
     with _recorder(args, scene) as hook:
         sweep = angular_sweep(ANGLES_DEG, args.speed, args.repeats, args.seed, args.model,
-                              scene, hook)
+                              scene, hook, _profile_vision(args))
     out.mkdir(parents=True, exist_ok=True)
     rows = (row for a, c in sweep.items() for row in _count_rows((a,), c))
     _write_rows(out / "angular.csv", ("angle_deg", "repeat", *neural.NEURONS), rows)
@@ -495,6 +506,9 @@ def _common(parser) -> None:
                         help="gap between the shells where approaches stop and recessions "
                              "start, cm (default: %(default)g)")
     parser.add_argument("--out", required=True, help="output folder")
+    from runs.cli import profile_argument
+
+    profile_argument(parser)
     parser.add_argument("--rerun", metavar="FILE.rrd",
                         help="record repeat 0 of every course for the Rerun viewer")
     parser.add_argument("--rerun-every", dest="rerun_every", type=int, default=1, metavar="K",
@@ -512,7 +526,8 @@ def _recorder(args, scene):
     walls = np.ascontiguousarray(arena.arena_walls(scene.arena_width_m, scene.arena_height_m))
     config = {k: v for k, v in vars(args).items() if k != "run"}
     try:
-        hook = course_recorder(args.rerun, walls, config, _vision_params(args.model, scene.fps),
+        hook = course_recorder(args.rerun, walls, config,
+                               _vision_params(args.model, scene.fps, _profile_vision(args)),
                                every=args.rerun_every)
     except ValueError as error:
         raise UserError(str(error)) from None

@@ -12,10 +12,13 @@ import itertools
 import math
 import pathlib
 
+import arena
 from runs.parallel import run_trials
 from runs.trial import TrialConfig
 
 __all__ = ["PAPER_SR", "table_configs", "table_rows", "wilson", "write_table"]
+
+RULES = arena.RULE_SET_NAMES
 
 MODELS = ("lgmd2", "lgmd1+lgmd2", "lgmds+dsns")
 ROBOTS = (4, 7)
@@ -43,21 +46,35 @@ def wilson(successes: int, total: int, z: float = 1.959964) -> tuple[float, floa
 
 
 def table_configs(minutes=60.0, seeds=1, models=MODELS, robots=ROBOTS, speeds=SPEEDS,
-                  base: TrialConfig | None = None) -> list[TrialConfig]:
+                  base: TrialConfig | None = None, first_seed=1) -> list[TrialConfig]:
+    """Every model x robots x speed x seed (seeds first_seed .. first_seed + seeds - 1)."""
     import dataclasses
 
     base = base or TrialConfig()
+    seed_range = range(first_seed, first_seed + seeds)
     return [dataclasses.replace(base, model=m, robots=r, speed_cm_s=float(v), minutes=minutes,
                                 seed=s)
-            for m, r, v, s in itertools.product(models, robots, speeds, range(1, seeds + 1))]
+            for m, r, v, s in itertools.product(models, robots, speeds, seed_range)]
 
 
 def _rate(num, den):
     return num / den if den else math.nan
 
 
-def table_rows(summaries) -> list[dict]:
-    """One row per (model, robots, speed): pooled counts, rates and intervals."""
+def _counts(summary, rules):
+    """A trial's counts under the rule set ``rules`` (its own counts for the first)."""
+    if rules is None or rules == RULES[0]:
+        return summary["counts"]
+    by_rules = summary.get("counts_by_rules", {})
+    if rules not in by_rules:
+        raise ValueError(f"trial {summary.get('model')} seed {summary.get('seed')} has no "
+                         f"counts under the rule set {rules!r}; run it again")
+    return by_rules[rules]
+
+
+def table_rows(summaries, rules=None) -> list[dict]:
+    """One row per (model, robots, speed): pooled counts, rates and intervals,
+    under the rule set ``rules`` (default: the first, arena.RULE_SET_NAMES)."""
     groups: dict[tuple, list] = {}
     for s in summaries:
         groups.setdefault((s["model"], s["robots"], s["speed_cm_s"]), []).append(s)
@@ -65,13 +82,14 @@ def table_rows(summaries) -> list[dict]:
     for (model, robots, speed), group in groups.items():
         counts: dict[str, int] = {}
         for s in group:
-            for key, value in s["counts"].items():
+            for key, value in _counts(s, rules).items():
                 counts[key] = counts.get(key, 0) + value
         ap, cwp = counts["AP"], counts["CwP"]
         alr, atr, cwr = counts["ALR"], counts["ATR"], counts["CwR"]
         lo1, hi1 = wilson(ap, ap + cwp)
         lo2, hi2 = wilson(alr, alr + atr + cwr)
         rows.append({
+            "rules": rules or RULES[0],
             "model": model, "robots": robots, "speed_cm_s": speed, "seeds": len(group),
             "minutes": sum(s["minutes"] for s in group), **counts,
             "sr1": _rate(ap, ap + cwp), "sr1_low": lo1, "sr1_high": hi1,
@@ -89,14 +107,34 @@ def _ci(row, key):
     return f"{_pct(row[key])} [{_pct(row[key + '_low'])}, {_pct(row[key + '_high'])}]"
 
 
-def _markdown(rows) -> str:
+def _markdown(rows, by_rules=None) -> str:
     lines = ["# Success rates of looming recognition in arena tests (Table II)", "",
              "Events: colliding with robots / peripheries (CwR / CwP); avoiding looming /",
              "translating robots (ALR / ATR) or peripheries (AP).",
-             "SR1 = AP / (AP + CwP), SR2 = ALR / (ALR + ATR + CwR); 95 % Wilson intervals.", ""]
+             "SR1 = AP / (AP + CwP), SR2 = ALR / (ALR + ATR + CwR); 95 % Wilson intervals.",
+             f"Labelled under the rule set '{RULES[0]}' (arena.rules); the others follow.", ""]
+    lines += _rate_tables(rows, "")
+    for name, other in (by_rules or {}).items():
+        if name != RULES[0]:
+            lines += [f"# The same trials under the rule set '{name}'", ""]
+            lines += _rate_tables(other, f" ({name} rules)")
+    keys = ["CwR", "CwP", "ALR", "ATR", "AP", "AN", "HwR", "HwP", "reflex"]
+    lines += ["## Every count", "",
+              "| model | robots | speed (cm/s) | minutes | " + " | ".join(keys) + " |",
+              "|" + "---|" * (4 + len(keys))]
+    for r in rows:
+        lines.append(f"| {r['model']} | {r['robots']} | {r['speed_cm_s']:g} | {r['minutes']:g} | "
+                     + " | ".join(str(r.get(k, 0)) for k in keys) + " |")
+    lines += ["", "AN: avoidance with no cause in view; HwR / HwP: hit by a robot or pushed into",
+              "a wall from outside the view; reflex: stuck-reflex turns (not vision avoidances).", ""]
+    return "\n".join(lines)
+
+
+def _rate_tables(rows, suffix) -> list[str]:
+    lines = []
     speeds = sorted({r["speed_cm_s"] for r in rows})
     for robots in sorted({r["robots"] for r in rows}):
-        lines.append(f"## Neural systems ({robots}-robot scenes)")
+        lines.append(f"## Neural systems ({robots}-robot scenes){suffix}")
         lines.append("")
         head = ["Neural system"]
         for v in speeds:
@@ -120,16 +158,7 @@ def _markdown(rows) -> str:
             cells += [_pct(paper[0]), _pct(paper[1])]
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
-    keys = ["CwR", "CwP", "ALR", "ATR", "AP", "AN", "HwR", "HwP", "reflex"]
-    lines += ["## Every count", "",
-              "| model | robots | speed (cm/s) | minutes | " + " | ".join(keys) + " |",
-              "|" + "---|" * (4 + len(keys))]
-    for r in rows:
-        lines.append(f"| {r['model']} | {r['robots']} | {r['speed_cm_s']:g} | {r['minutes']:g} | "
-                     + " | ".join(str(r.get(k, 0)) for k in keys) + " |")
-    lines += ["", "AN: avoidance with no cause in view; HwR / HwP: hit by a robot or pushed into",
-              "a wall from outside the view; reflex: stuck-reflex turns (not vision avoidances).", ""]
-    return "\n".join(lines)
+    return lines
 
 
 def _plot(rows, path) -> None:
@@ -164,26 +193,41 @@ CSV_COLUMNS = ("model", "robots", "speed_cm_s", "seeds", "minutes", *CSV_COUNTS,
                "sr1", "sr1_low", "sr1_high", "sr2", "sr2_low", "sr2_high", "wall_seconds")
 
 
-def write_table(rows, out_dir) -> dict:
-    out_dir = pathlib.Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+def _sorted(rows):
     order = {m: i for i, m in enumerate(MODELS)}
-    rows = sorted(rows, key=lambda r: (r["robots"], order.get(r["model"], 99), r["speed_cm_s"]))
-    with open(out_dir / "table.csv", "w", newline="") as handle:
-        out = csv.DictWriter(handle, fieldnames=CSV_COLUMNS, extrasaction="ignore")
+    return sorted(rows, key=lambda r: (r["robots"], order.get(r["model"], 99), r["speed_cm_s"]))
+
+
+def _write_csv(path, rows, columns) -> None:
+    with open(path, "w", newline="") as handle:
+        out = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
         out.writeheader()
         for r in rows:
             out.writerow({k: (f"{r[k]:.6f}" if isinstance(r.get(k), float) else r.get(k, 0))
-                          for k in CSV_COLUMNS})
-    (out_dir / "table.md").write_text(_markdown(rows))
+                          for k in columns})
+
+
+def write_table(rows, out_dir, by_rules=None) -> dict:
+    """table.csv, table.md and table.png of ``rows`` (the first rule set); with
+    ``by_rules`` ({rule set: rows}), also table_rules.csv with every rule set."""
+    out_dir = pathlib.Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows = _sorted(rows)
+    by_rules = {name: _sorted(r) for name, r in (by_rules or {}).items()}
+    _write_csv(out_dir / "table.csv", rows, CSV_COLUMNS)
+    files = {"csv": str(out_dir / "table.csv")}
+    if by_rules:
+        every = [r for name in by_rules for r in by_rules[name]]
+        _write_csv(out_dir / "table_rules.csv", every, ("rules", *CSV_COLUMNS))
+        files["rules_csv"] = str(out_dir / "table_rules.csv")
+    (out_dir / "table.md").write_text(_markdown(rows, by_rules))
     _plot(rows, out_dir / "table.png")
-    return {"csv": str(out_dir / "table.csv"), "md": str(out_dir / "table.md"),
-            "png": str(out_dir / "table.png")}
+    return {**files, "md": str(out_dir / "table.md"), "png": str(out_dir / "table.png")}
 
 
 def run_table(out_dir, minutes=60.0, seeds=1, workers=None, scheduler=None, resume=False,
-              base=None, **grid) -> tuple[list[dict], dict]:
-    configs = table_configs(minutes, seeds, base=base, **grid)
+              base=None, first_seed=1, **grid) -> tuple[list[dict], dict]:
+    configs = table_configs(minutes, seeds, base=base, first_seed=first_seed, **grid)
     summaries = run_trials(configs, out_dir, workers=workers, scheduler=scheduler, resume=resume)
-    rows = table_rows(summaries)
-    return rows, write_table(rows, out_dir)
+    by_rules = {name: table_rows(summaries, name) for name in RULES}
+    return by_rules[RULES[0]], write_table(by_rules[RULES[0]], out_dir, by_rules)

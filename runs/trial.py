@@ -19,6 +19,7 @@ import numpy as np
 import arena
 import neural
 import render
+from runs.onsets import OnsetLog
 
 __all__ = ["TrialConfig", "TrialResult", "run_trial", "Trial"]
 
@@ -59,6 +60,13 @@ class TrialConfig:
     four times the top speed: every translation makes the robot spin on the
     spot and the spin's own optic flow fires the LGMDs. 0.1 turns at most
     about 0.9 rad/s (README, Modelling choices)."""
+    tracking: str = "literal"
+    """How the tracking turn is kept from firing the LGMDs by its own optic
+    flow: 'literal' (Eq. 13 as it is), 'rate_limit' (its yaw rate clipped at
+    ``turn_limit_rad_s``) or 'efference' (collisions ignored while it turns
+    faster than that); see arena.behaviour."""
+    turn_limit_rad_s: float = 0.2
+    """The yaw rate where 'rate_limit' and 'efference' act, rad/s."""
     vision: tuple = field(default=())
     """Vision parameter overrides as (dotted name, value) pairs, e.g. (("lgmd1.k_sig", 0.4),)."""
 
@@ -84,6 +92,10 @@ class TrialConfig:
             _fail("camera_noise", self.camera_noise, "a number in [0, 50] (gray levels)")
         if not _number(self.steer_gain) or not 0 <= self.steer_gain <= 1000:
             _fail("steer_gain", self.steer_gain, "a number in [0, 1000]")
+        if self.tracking not in arena.TRACKING_MODES:
+            _fail("tracking", self.tracking, f"one of {', '.join(arena.TRACKING_MODES)}")
+        if not _number(self.turn_limit_rad_s) or not 0 <= self.turn_limit_rad_s <= 100:
+            _fail("turn_limit_rad_s", self.turn_limit_rad_s, "a number in [0, 100] (rad/s)")
         if not _number(self.fps) or not 1 <= self.fps <= 1000:
             _fail("fps", self.fps, "a number in [1, 1000]")
         object.__setattr__(self, "vision", tuple(tuple(p) for p in dict(self.vision).items()))
@@ -131,6 +143,12 @@ class TrialResult:
     counts_per_robot: dict
     events: list
     records: dict | None = None
+    counts_by_rules: dict = field(default_factory=dict)
+    """{rule set: counts} under every named rule set (arena.RULE_SET_NAMES)."""
+    causes_by_rules: dict = field(default_factory=dict)
+    """{rule set: [cause of each event]} for the rule sets after the first."""
+    explanations: list = field(default_factory=list)
+    """One dict per event (runs.onsets.EXPLAIN_COLUMNS) for avoidances, else None."""
 
     @property
     def rates(self) -> tuple[float, float]:
@@ -148,8 +166,15 @@ class TrialResult:
             "counts_per_robot": {k: [int(x) for x in v] for k, v in self.counts_per_robot.items()},
             "sr1": None if math.isnan(sr1) else sr1,
             "sr2": None if math.isnan(sr2) else sr2,
+            "counts_by_rules": self.counts_by_rules,
+            "sr_by_rules": {name: [_or_none(x) for x in arena.success_rates(counts)]
+                            for name, counts in self.counts_by_rules.items()},
             "config": c.to_dict(),
         }
+
+
+def _or_none(x):
+    return None if math.isnan(x) else float(x)
 
 
 class Trial:
@@ -164,9 +189,14 @@ class Trial:
         n = c.robots
         self.arena_config = arena.ArenaConfig(n_robots=n, fps=c.fps)
         self.world = arena.World(self.arena_config, seed=c.seed)
-        self.ctrl = arena.Behaviour(arena.BehaviourParams(speed_cm_s=c.speed_cm_s, gain_w=c.steer_gain), n,
-                                    seed=c.seed + 1, config=self.arena_config)
-        self.recorder = arena.EventRecorder(self.arena_config)
+        behaviour = arena.BehaviourParams(speed_cm_s=c.speed_cm_s, gain_w=c.steer_gain,
+                                          tracking=c.tracking,
+                                          turn_limit_rad_s=c.turn_limit_rad_s)
+        self.ctrl = arena.Behaviour(behaviour, n, seed=c.seed + 1, config=self.arena_config)
+        names = arena.RULE_SET_NAMES
+        self.recorder = arena.EventRecorder(
+            self.arena_config, arena.rule_set(names[0]),
+            alternatives={name: arena.rule_set(name) for name in names[1:]})
         self.camera = render.Camera(noise_std=c.camera_noise)
         self.vision = neural.VisionSystem(c.vision_params(), n, self.camera.height,
                                           self.camera.width)
@@ -178,6 +208,9 @@ class Trial:
         self.render_options = dict(shading=render.Shading(
             texture=c.texture, texture_period_m=c.texture_period_m, texture_seed=c.seed,
             wall_dark=c.wall_dark, wall_light=c.wall_light))
+        self.onsets = OnsetLog(n, c.fps, self.vision.params.recognition.window_frames,
+                               self.arena_config.wheel_base_m)
+        self.explanations = []  # one per recorded event: a dict for avoidances, else None
         self.frame = 0
         self.record = None  # robot whose layer maps the coming frames' outputs carry
         self.views = None
@@ -203,6 +236,7 @@ class Trial:
         out = self.out
         left, right = self.ctrl.step(out.pattern, out.collision, out.turning, self.world.stuck())
         self.world.set_wheels(left, right)
+        self.onsets.push(out, self.ctrl.state, left, right)
 
     def physics(self) -> None:
         self.world.step()
@@ -210,6 +244,9 @@ class Trial:
     def count(self) -> list:
         """Ground-truth events of this frame; closes the frame."""
         self.events = self.recorder.update(self.world, self.ctrl)
+        for event in self.events:
+            self.explanations.append(self.onsets.describe(event.robot, event.frame, self.world)
+                                     if event.event == "avoid" else None)
         self.frame += 1
         return self.events
 
@@ -270,4 +307,9 @@ def run_trial(config: TrialConfig, records: bool = False, observer=None,
         counts_per_robot=trial.recorder.counts_per_robot(),
         events=[tuple(e) for e in trial.recorder.events],
         records=rec,
+        counts_by_rules={arena.RULE_SET_NAMES[0]: trial.recorder.counts(),
+                         **{name: trial.recorder.counts(name) for name in trial.recorder.causes}},
+        causes_by_rules={name: [cause for cause, _ in causes]
+                         for name, causes in trial.recorder.causes.items()},
+        explanations=trial.explanations,
     )

@@ -111,3 +111,4 @@ def test_bad_system_arguments():
     vision = neural.VisionSystem(neural.VisionParams(), n_robots=2)
     with pytest.raises(ValueError, match="record"):
         vision.step(np.zeros((2, 72, 99), np.uint8), record=5)
+

@@ -85,3 +85,20 @@ def test_table_bad_input(tmp_path, capsys):
     assert main(["table", "--out", str(tmp_path), "--scheduler", "tcp://127.0.0.1:1",
                  *GRID]) == 2
     assert "127.0.0.1:1" in capsys.readouterr().err
+
+
+def test_first_seed_and_rule_sets(tmp_path):
+    from runs.table import RULES, run_table, table_configs
+
+    configs = table_configs(minutes=0.1, seeds=2, first_seed=11, models=("lgmd2",),
+                            robots=(4,), speeds=(10.0,))
+    assert [c.seed for c in configs] == [11, 12]
+    rows, files = run_table(tmp_path, minutes=0.2, seeds=1, workers=1, models=("lgmd2",),
+                            robots=(4,), speeds=(10.0,), first_seed=5)
+    with open(files["rules_csv"], newline="") as handle:
+        every = list(csv.DictReader(handle))
+    assert [r["rules"] for r in every] == list(RULES)
+    with open(files["csv"], newline="") as handle:
+        primary = next(csv.DictReader(handle))
+    assert {k: v for k, v in every[0].items() if k != "rules"} == primary
+    assert "under the rule set 'video'" in (tmp_path / "table.md").read_text()

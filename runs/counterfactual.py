@@ -1,0 +1,101 @@
+"""Replays of the frames before each avoidance onset, with parts of the scene removed.
+
+For an onset of robot i on frame f, the views of frames f - K + 1 .. f are
+rendered again from the trial's own poses (frames.parquet) and camera noise,
+and a fresh vision system (the trial's own parameters) runs over them, in
+four scenes: as recorded, without the other robots, with plain walls (the
+wall texture's mean gray, no stripes), and with both removed. Whether Eq. 11
+still confirms a collision on frame f says what fired it: the other robots,
+the wall texture under the robot's own motion, or neither.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import arena
+import neural
+import render
+from runs.trial import TrialConfig
+
+__all__ = ["REPLAY_FRAMES", "SCENES", "replay_config", "replay_onsets"]
+
+#: Frames replayed before (and including) each onset: 1.5 s, many times the
+#: adaptation's and the spike window's memory.
+REPLAY_FRAMES = 45
+
+#: The scenes of a replay, in the order of the columns of the result.
+SCENES = ("recorded", "no_robots", "plain_walls", "neither")
+
+
+def _shadings(config: TrialConfig):
+    look = dict(texture=config.texture, texture_period_m=config.texture_period_m,
+                texture_seed=config.seed, wall_dark=config.wall_dark,
+                wall_light=config.wall_light)
+    mean = 0.5 * (config.wall_dark + config.wall_light)
+    plain = {**look, "wall_dark": mean, "wall_light": mean}
+    return render.Shading(**look), render.Shading(**plain)
+
+
+def _views(camera, poses, walls, discs, robot, frame, seed, textured, plain):
+    """Robot ``robot``'s view of one frame in the four SCENES, (4, H, W).
+
+    Every observer is rendered so that the robot keeps its own camera noise
+    (which depends on its index among the observers); only its view is kept.
+    """
+    n = poses.shape[0]
+    own_all = np.arange(n, dtype=np.int64)
+    own_alone = np.full(n, -1, np.int64)
+    own_alone[robot] = 0
+    alone = np.ascontiguousarray(discs[robot:robot + 1])
+    key = (seed << 32) | frame
+    out = []
+    for shading, scene_discs, own in ((textured, discs, own_all), (textured, alone, own_alone),
+                                      (plain, discs, own_all), (plain, alone, own_alone)):
+        view = render.render_views(camera, poses, scene_discs, walls, own, noise_key=key,
+                                   shading=shading)
+        out.append(view[robot])
+    return np.stack(out)
+
+
+def replay_onsets(config: TrialConfig, poses, onsets, frames_back=REPLAY_FRAMES,
+                  progress=None) -> np.ndarray:
+    """(len(onsets), 4) bool: Eq. 11 confirmed on the onset frame, in each of SCENES.
+
+    ``poses`` (frames, n, 3) as recorded (frames.parquet); ``onsets`` a list of
+    (frame, robot). An onset closer than ``frames_back`` to the start holds
+    frame 0 still until its own frames begin. ``progress(k)`` is called after
+    each replayed frame.
+    """
+    onsets = list(onsets)
+    if not onsets:
+        return np.zeros((0, len(SCENES)), bool)
+    n = poses.shape[1]
+    camera = render.Camera(noise_std=config.camera_noise)
+    walls = np.ascontiguousarray(arena.arena_walls(0.70, 0.55))
+    discs = np.zeros((n, 4))
+    discs[:, 2] = arena.ArenaConfig().robot_radius_m
+    discs[:, 3] = config.robot_gray
+    textured, plain = _shadings(config)
+    batch = len(onsets) * len(SCENES)
+    vision = neural.VisionSystem(config.vision_params(), batch, camera.height, camera.width)
+    frames = np.empty((batch, camera.height, camera.width), np.uint8)
+    fired = np.zeros((len(onsets), len(SCENES)), bool)
+    for k in range(frames_back):
+        for j, (f, robot) in enumerate(onsets):
+            t = max(f - frames_back + 1 + k, 0)
+            frame_poses = np.ascontiguousarray(poses[t], dtype=np.float64)
+            discs[:, :2] = frame_poses[:, :2]
+            frames[j * 4:(j + 1) * 4] = _views(camera, frame_poses, walls, discs, robot, t,
+                                               config.seed, textured, plain)
+        out = vision.step(frames)
+        if k == frames_back - 1:
+            fired[:] = out.collision.reshape(len(onsets), len(SCENES))
+        if progress is not None:
+            progress(k)
+    return fired
+
+
+def replay_config(summary: dict) -> TrialConfig:
+    """The TrialConfig a summary.json was run with."""
+    return TrialConfig.from_dict(summary["config"])
