@@ -67,6 +67,90 @@ def _replay(out, summary, rows, frames_back):
     return fired
 
 
+def _cmd_calibrate(args) -> int:
+    import time
+
+    from runs import calibrate, calibrate_report
+    from runs.bank import BankSpec
+    from runs.claims import claim_names
+    from runs.parallel import executor, write_json_atomic
+
+    if not 1 <= args.trials <= 100_000:
+        raise UserError(f"--trials must be in [1, 100000], got {args.trials}")
+    if not 0 <= args.seed < 2**31:
+        raise UserError(f"--seed must be in [0, 2**31), got {args.seed}")
+    try:
+        spec = BankSpec(repeats=args.repeats, seed=args.seed)
+    except ValueError as error:
+        raise UserError(str(error)) from None
+    out = _out_dir(args.out)
+    t0 = time.perf_counter()
+    with _bar(args.trials, "candidates") as bar, executor(args.workers, args.scheduler) as pool:
+        records = calibrate.search(args.trials, args.seed, spec, pool,
+                                   progress=lambda k: bar.update(k - bar.n))
+    names = claim_names(spec)
+    write_json_atomic(out / "candidates.json", records)
+    files = calibrate_report.write_outputs(out, records, names, args.seed)
+    chosen = calibrate.best(records)
+    met = sum(chosen["claims"][n][0] for n in names)
+    literal = sum(records[0]["claims"][n][0] for n in names)
+    print(f"{len(records)} candidates in {time.perf_counter() - t0:.0f} s: the literal profile "
+          f"meets {literal} of {len(names)} open-loop claims, the best candidate {met}")
+    print("wrote " + ", ".join(files.values()))
+    if len(records) < args.trials:
+        print(f"synvis: interrupted after {len(records)} of {args.trials} candidates",
+              file=sys.stderr)
+        return 130
+    return 0
+
+
+def _cmd_sensitivity(args) -> int:
+    import time
+
+    from runs import sensitivity_report
+    from runs.cli import profile_of
+    from runs.settings import trial_config
+    from runs.table import MODELS
+
+    models = tuple(args.models or MODELS)
+    for model in models:
+        if model not in MODELS:
+            raise UserError(f"unknown model {model!r}; choose one of {', '.join(MODELS)}")
+    if not 2 <= args.trajectories <= 1000:
+        raise UserError(f"--trajectories must be in [2, 1000], got {args.trajectories}")
+    profile = profile_of(args)
+    base = trial_config(**{**profile["trial"], "robots": args.robots, "speed_cm_s": args.speed,
+                           "minutes": args.minutes, "seed": args.seed,
+                           "vision": profile["vision"]})
+    out = _out_dir(args.out)
+    t0 = time.perf_counter()
+    results = sensitivity_report.run_screening(out, models, args.trajectories, args.seed, base,
+                                               args.workers, args.scheduler, args.resume)
+    files = sensitivity_report.write_outputs(out, results, args.seed)
+    trials = sum(len(s) for _, s in results.values())
+    print(pathlib.Path(files["md"]).read_text())
+    print(f"{trials} trials in {time.perf_counter() - t0:.0f} s; wrote " + ", ".join(files.values()))
+    return 0
+
+
+def _out_dir(path) -> pathlib.Path:
+    out = pathlib.Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".synvis-probe"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as error:
+        raise UserError(f"cannot write to --out {str(out)!r}: {error.strerror or error}") from None
+    return out
+
+
+def _bar(total, unit):
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit=unit[:-1], file=sys.stderr, disable=not sys.stderr.isatty())
+
+
 def register(sub) -> None:
     """Add explain (and the other fidelity commands) to the synvis subcommands."""
     from runs.counterfactual import REPLAY_FRAMES
@@ -80,3 +164,33 @@ def register(sub) -> None:
     ex.add_argument("--frames", type=int, default=REPLAY_FRAMES,
                     help=f"frames replayed before each onset (default {REPLAY_FRAMES})")
     ex.set_defaults(run=_cmd_explain)
+
+    cal = sub.add_parser("calibrate", help="search Table 1's ranges for the open-loop claims")
+    cal.add_argument("--out", required=True, help="output folder")
+    cal.add_argument("--trials", type=int, default=1024,
+                     help="candidates to evaluate (default 1024, about 15 min on 2 cores)")
+    cal.add_argument("--seed", type=int, default=0, help="sampler and bank seed (default 0)")
+    cal.add_argument("--repeats", type=int, default=3,
+                     help="repeats of each open-loop course (default 3)")
+    cal.add_argument("--workers", type=int, help="local worker processes (default: every core)")
+    cal.add_argument("--scheduler", help="a Dask scheduler address (tcp://host:port)")
+    cal.set_defaults(run=_cmd_calibrate)
+
+    from runs.cli import profile_argument
+
+    sen = sub.add_parser("sensitivity", help="Morris screening of SR1 and SR2 (SALib)")
+    sen.add_argument("--out", required=True, help="output folder")
+    sen.add_argument("--trajectories", type=int, default=8,
+                     help="Morris trajectories per model (default 8: 360 trials in all)")
+    sen.add_argument("--minutes", type=float, default=10.0,
+                     help="simulated minutes per trial (default 10)")
+    sen.add_argument("--robots", type=int, default=4, help="robots per trial (default 4)")
+    sen.add_argument("--speed", type=float, default=10.0, help="speed in cm/s (default 10)")
+    sen.add_argument("--seed", type=int, default=1,
+                     help="the seed of every trial and of the design (default 1)")
+    sen.add_argument("--models", nargs="+", help="model variants (default: all three)")
+    sen.add_argument("--workers", type=int, help="local worker processes (default: every core)")
+    sen.add_argument("--scheduler", help="a Dask scheduler address (tcp://host:port)")
+    sen.add_argument("--resume", action="store_true", help="skip trials already in --out")
+    profile_argument(sen)
+    sen.set_defaults(run=_cmd_sensitivity)

@@ -88,14 +88,14 @@ def run_trials(configs, out_dir, workers=None, scheduler=None, resume=False) -> 
     configs = list(configs)
     results: dict[str, dict] = {}
     todo = []
-    for config in configs:
+    for config in {c.key: c for c in configs}.values():  # a repeated config runs once
         path = trial_path(out_dir, config)
         if resume and path.is_file():
             results[config.key] = json.loads(path.read_text())
         else:
             todo.append(config)
     with _progress(len(configs)) as bar:
-        bar.update(len(configs) - len(todo))
+        bar.update(len(configs) - len(todo))  # duplicates count as done
         if todo:
             with executor(workers, scheduler) as pool:
                 # longest first, so that no worker is left with a long trial at the end

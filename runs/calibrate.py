@@ -1,0 +1,107 @@
+"""``synvis calibrate``: search Table 1's ranges for the open-loop claims (Optuna).
+
+The objective is the paper's open-loop claims only (runs.claims, on the
+rendered bank of runs.bank): the number that hold, plus a small term for
+how far the rest are from holding. Table II is never looked at. Candidates
+are asked from a seeded TPE sampler in rounds of fixed size and evaluated
+in jobs on the local pool or a Dask cluster, so the same seed and number
+of trials give the same result wherever it runs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from runs import search_space
+from runs.bank import BankSpec, render_bank
+from runs.claims import claim_names, evaluate, run_bank, tracking_limit
+
+__all__ = ["ROUND", "evaluate_candidates", "score", "search"]
+
+#: Candidates asked (and told) per round, whatever the number of workers.
+ROUND = 32
+#: Candidates a job evaluates on the bank it renders.
+JOB = 8
+
+
+def score(claims: dict) -> float:
+    """Claims that hold, plus less than one for the mean margin (log-spikes)."""
+    held = sum(h for h, _ in claims.values())
+    margins = [max(min(m, 3.0), -3.0) for _, m in claims.values()]
+    return held + 0.45 * (1.0 + math.tanh(float(np.mean(margins)) / 2.0))
+
+
+def evaluate_candidates(spec: dict, candidates: list[dict]) -> list[dict]:
+    """The unit of work of a worker: render the bank, check every candidate.
+
+    -> one {"claims": {name: [holds, margin]}, "turn_limit": rad/s} a candidate.
+    """
+    bank_spec = BankSpec(**spec)
+    bank = render_bank(bank_spec)
+    out = []
+    for values in candidates:
+        results = run_bank(bank, search_space.vision_params(values))
+        claims = evaluate(results, bank_spec, values["tracking"])
+        out.append({"claims": {k: [bool(h), float(m)] for k, (h, m) in claims.items()},
+                    "turn_limit": tracking_limit(results, bank_spec, values["tracking"])})
+    return out
+
+
+def _suggest(trial) -> dict:
+    values = {}
+    for p in search_space.PARAMETERS:
+        if p.kind == "int":
+            values[p.name] = trial.suggest_int(p.name, int(p.low), int(p.high))
+        elif p.kind == "choice":
+            values[p.name] = trial.suggest_categorical(p.name, list(p.choices))
+        else:
+            values[p.name] = trial.suggest_float(p.name, p.low, p.high, log=p.kind == "log")
+    return values
+
+
+def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> list[dict]:
+    """Run the search; -> one record a candidate, in order: {"number", "values",
+    "claims", "turn_limit", "score"}. The literal profile is candidate 0.
+
+    ``pool`` is a concurrent.futures executor; ``progress(k)`` is called as
+    candidates finish. Stopped early (KeyboardInterrupt), it returns what finished.
+    """
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    sampler = optuna.samplers.TPESampler(seed=seed, multivariate=True, constant_liar=True,
+                                         n_startup_trials=min(64, n_trials))
+    study = optuna.create_study(direction="maximize", sampler=sampler)
+    study.enqueue_trial(search_space.literal_values())
+    spec_dict = {f: getattr(spec, f) for f in spec.__dataclass_fields__}
+    records = []
+    try:
+        while len(records) < n_trials:
+            trials = [study.ask() for _ in range(min(ROUND, n_trials - len(records)))]
+            values = [_suggest(t) for t in trials]
+            jobs = [pool.submit(evaluate_candidates, spec_dict, values[k:k + JOB])
+                    for k in range(0, len(values), JOB)]
+            results = []
+            for job in jobs:
+                results += job.result()
+                if progress is not None:
+                    progress(len(records) + len(results))
+            for trial, v, r in zip(trials, values, results):
+                s = score({k: tuple(x) for k, x in r["claims"].items()})
+                study.tell(trial, s)
+                records.append({"number": trial.number, "values": v, **r, "score": s})
+    except KeyboardInterrupt:
+        for job in locals().get("jobs", []):
+            job.cancel()
+    return records
+
+
+def best(records) -> dict:
+    """The candidate with the highest score (the earliest among equals)."""
+    return max(records, key=lambda r: (r["score"], -r["number"]))
+
+
+def claims_of(spec: BankSpec) -> list[str]:
+    return claim_names(spec)

@@ -1,0 +1,116 @@
+"""The open-loop claims, the bank they are checked on, and ``synvis calibrate``."""
+
+import concurrent.futures as cf
+import csv
+
+import numpy as np
+import pytest
+
+import neural
+from runs import search_space
+from runs.bank import BankSpec, course_list, render_bank
+from runs.calibrate import best, evaluate_candidates, score, search
+from runs.claims import claim_names, evaluate, run_bank, tracking_limit
+from runs.cli import main
+from runs.profile import read_profile_file
+
+SMALL = BankSpec(repeats=1, speeds_cm_s=(3.0, 15.0), crossings_m=(0.175,),
+                 angles_deg=(-30, 0, 30), run_speeds_cm_s=(10.0,), turn_rates_rad_s=(0.05, 0.857))
+
+
+@pytest.fixture(scope="module")
+def bank():
+    return render_bank(SMALL)
+
+
+def test_bank_holds_every_course_once(bank):
+    assert [c.name for c in bank] == [name for name, *_ in course_list(SMALL)]
+    for course in bank:
+        assert course.frames.dtype == np.uint8 and course.frames.shape[2:] == (72, 99)
+        assert course.frames.shape[0] == course.length.max()
+    # the bank is a function of its spec
+    again = render_bank(SMALL)
+    assert all(np.array_equal(a.frames, b.frames) for a, b in zip(bank, again))
+
+
+def test_run_bank_equals_each_course_on_its_own(bank):
+    params = neural.VisionParams()
+    grouped = run_bank(bank, params)
+    for course in bank[:6] + bank[-3:]:
+        vision = neural.VisionSystem(params, course.frames.shape[1])
+        counts = np.zeros((course.frames.shape[1], 4), np.int64)
+        for t in range(course.frames.shape[0]):
+            out = vision.step(course.frames[t])
+            counted = (t >= course.count_from) & (t < course.length)
+            counts += out.spikes * counted[:, None]
+        np.testing.assert_array_equal(grouped[course.name][0], counts, err_msg=course.name)
+
+
+def test_literal_claims(bank):
+    results = run_bank(bank, neural.VisionParams())
+    claims = evaluate(results, SMALL, "literal")
+    assert list(claims) == claim_names(SMALL)
+    for name in ("looming_slow_silent", "dsn_silent_in_depth", "recession_lgmd2_quiet",
+                 "translation_15_17.5cm", "angular_direct_to_lgmds", "still_silent"):
+        assert claims[name][0], (name, claims[name])
+    assert not claims["translation_3_17.5cm"][0]  # the DSNs miss slow crossings
+    assert not claims["own_turn_lgmds_silent"][0]  # Eq. 13's fastest turn fires the LGMDs
+    # a rate limit is the fastest rate of the ladder where the LGMDs stay quiet
+    assert tracking_limit(results, SMALL, "rate_limit") == 0.05
+    assert evaluate(results, SMALL, "rate_limit")["own_turn_lgmds_silent"][0]
+    for holds, margin in claims.values():
+        assert holds == (margin > 0) or margin == 0
+
+
+def test_score_counts_claims_first():
+    few = {"a": (True, 0.1), "b": (False, 3.0)}
+    many = {"a": (True, 0.0), "b": (True, 0.0)}
+    assert score(many) > score(few) > 1
+
+
+def test_literal_point_is_the_default_vision_system():
+    values = search_space.literal_values()
+    search_space.check(values)
+    assert search_space.vision_params(values) == neural.VisionParams()
+    assert search_space.to_profile(values)["trial"] == {"tracking": "literal"}
+
+
+def test_search_is_deterministic_and_starts_from_literal():
+    spec = {"repeats": 1, "speeds_cm_s": (3.0, 15.0), "crossings_m": (0.175,),
+            "angles_deg": (-30, 0, 30), "run_speeds_cm_s": (10.0,),
+            "turn_rates_rad_s": (0.05, 0.857)}
+    runs = []
+    for _ in range(2):
+        with cf.ThreadPoolExecutor(1) as pool:
+            runs.append(search(3, 7, BankSpec(**spec), pool))
+    assert runs[0] == runs[1]
+    assert runs[0][0]["values"] == search_space.literal_values()
+    assert best(runs[0]) in runs[0]
+    direct = evaluate_candidates(spec, [runs[0][1]["values"]])[0]
+    assert direct["claims"] == runs[0][1]["claims"]
+
+
+def test_calibrate_command(tmp_path, capsys):
+    out = tmp_path / "cal"
+    assert main(["calibrate", "--out", str(out), "--trials", "3", "--repeats", "1",
+                 "--workers", "1"]) == 0
+    assert "open-loop claims" in capsys.readouterr().out
+    profile = read_profile_file(out / "profile.toml")  # loadable as a profile or --config
+    assert profile["vision"]["recognition.comparison"] in neural.COMPARISONS
+    report = (out / "report.md").read_text()
+    assert "Which claims cannot hold together" in report
+    with open(out / "candidates.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 3 and rows[0]["number"] == "0"
+    assert (out / "claims.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["calibrate", "--out", "/proc/nope", "--trials", "2"], "cannot write to --out"),
+    (["calibrate", "--out", "x", "--trials", "0"], "--trials must be in"),
+    (["calibrate", "--out", "x", "--repeats", "0"], "repeats must be an int"),
+])
+def test_calibrate_bad_input(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
