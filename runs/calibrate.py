@@ -34,18 +34,27 @@ def score(claims: dict) -> float:
 
 
 def evaluate_candidates(spec: dict, candidates: list[dict]) -> list[dict]:
-    """The unit of work of a worker: render the bank, check every candidate.
+    """The unit of work of a worker: render the bank, check every candidate
+    under each tracking option (the option only moves the own-turn claims).
 
-    -> one {"claims": {name: [holds, margin]}, "turn_limit": rad/s} a candidate.
+    -> one a candidate: {"tracking": the option kept (the rate limit only if it
+    meets more claims), "claims": {name: [holds, margin]} under it,
+    "turn_limit": rad/s, "claims_by_tracking": {option: claims}}.
     """
     bank_spec = BankSpec(**spec)
     bank = render_bank(bank_spec)
     out = []
     for values in candidates:
         results = run_bank(bank, search_space.vision_params(values))
-        claims = evaluate(results, bank_spec, values["tracking"])
-        out.append({"claims": {k: [bool(h), float(m)] for k, (h, m) in claims.items()},
-                    "turn_limit": tracking_limit(results, bank_spec, values["tracking"])})
+        by = {}
+        for option in search_space.TRACKING:
+            claims = evaluate(results, bank_spec, option)
+            by[option] = {k: [bool(h), float(m)] for k, (h, m) in claims.items()}
+        held = {option: sum(h for h, _ in c.values()) for option, c in by.items()}
+        kept = "rate_limit" if held["rate_limit"] > held["literal"] else "literal"
+        out.append({"tracking": kept, "claims": by[kept],
+                    "turn_limit": tracking_limit(results, bank_spec, kept),
+                    "claims_by_tracking": by})
     return out
 
 
@@ -63,7 +72,8 @@ def _suggest(trial) -> dict:
 
 def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> list[dict]:
     """Run the search; -> one record a candidate, in order: {"number", "values",
-    "claims", "turn_limit", "score"}. The literal profile is candidate 0.
+    "tracking", "claims", "turn_limit", "claims_by_tracking", "score"}. Candidate 0
+    has the literal profile's vision (its literal tracking: claims_by_tracking).
 
     ``pool`` is a concurrent.futures executor; ``progress(k)`` is called as
     candidates finish. Stopped early (KeyboardInterrupt), it returns what finished.
@@ -74,7 +84,8 @@ def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> lis
     sampler = optuna.samplers.TPESampler(seed=seed, multivariate=True, constant_liar=True,
                                          n_startup_trials=min(64, n_trials))
     study = optuna.create_study(direction="maximize", sampler=sampler)
-    study.enqueue_trial(search_space.literal_values())
+    literal = search_space.literal_values()
+    study.enqueue_trial({p.name: literal[p.name] for p in search_space.PARAMETERS})
     spec_dict = {f: getattr(spec, f) for f in spec.__dataclass_fields__}
     records = []
     try:
@@ -91,7 +102,8 @@ def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> lis
             for trial, v, r in zip(trials, values, results):
                 s = score({k: tuple(x) for k, x in r["claims"].items()})
                 study.tell(trial, s)
-                records.append({"number": trial.number, "values": v, **r, "score": s})
+                records.append({"number": trial.number, "values": {**v, "tracking": r["tracking"]},
+                                **r, "score": s})
     except KeyboardInterrupt:
         for job in locals().get("jobs", []):
             job.cancel()

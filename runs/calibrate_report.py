@@ -89,9 +89,13 @@ def report_markdown(records, names, seed, literal, chosen) -> str:
         lines.append(f"| {n} | {'yes' if lit[0] else 'no'} ({lit[1]:+.2f}) | "
                      f"{'yes' if cal[0] else 'no'} ({cal[1]:+.2f}) | {int(held[:, k].sum())} | "
                      f"{c['cost'].get(n, '-')} |")
-    lines += ["", "Margins in log-spikes (positive: holds). The own-turn claim is checked at "
-              f"the fastest turn the tracking option allows: {chosen['turn_limit']:g} rad/s "
-              "for the calibrated candidate.", "", "## Which claims cannot hold together", ""]
+    lines += ["", "Margins in log-spikes (positive: holds). The own-turn claims are checked at "
+              "the fastest turn the tracking option allows (Eq. 13's 0.857 rad/s for the "
+              f"literal profile); the calibrated candidate keeps tracking = "
+              f"'{chosen['tracking']}' at {chosen['turn_limit']:g} rad/s (each candidate is "
+              "checked under both options; the rate limit, the fastest turn that leaves the "
+              "LGMDs silent, is kept where it meets more claims).", "",
+              "## Which claims cannot hold together", ""]
     lines.append("Never met by any candidate: " + (", ".join(c["never"]) or "none") + ".")
     lines.append("")
     if c["pairs"]:
@@ -102,6 +106,8 @@ def report_markdown(records, names, seed, literal, chosen) -> str:
     else:
         lines.append("Every two claims that were met at all were met together by some candidate.")
     lines += ["", "## Parameters", ""] + _values_table(chosen["values"], literal["values"])
+    lines.append(f"| tracking (measured, not searched) | literal / rate_limit | literal | "
+                 f"{chosen['tracking']} ({chosen['turn_limit']:g} rad/s) |")
     return "\n".join(lines) + "\n"
 
 
@@ -109,10 +115,10 @@ def _write_candidates(path, records, names) -> None:
     keys = [p.name for p in search_space.PARAMETERS]
     with open(path, "w", newline="") as handle:
         out = csv.writer(handle)
-        out.writerow(["number", "score", "claims_met", "turn_limit", *keys, *names])
+        out.writerow(["number", "score", "claims_met", "tracking", "turn_limit", *keys, *names])
         for r in records:
             out.writerow([r["number"], f"{r['score']:.4f}",
-                          sum(r["claims"][n][0] for n in names), r["turn_limit"],
+                          sum(r["claims"][n][0] for n in names), r["tracking"], r["turn_limit"],
                           *(_fmt(r["values"][k]) for k in keys),
                           *(int(r["claims"][n][0]) for n in names)])
 
@@ -144,10 +150,18 @@ def _plot(path, records, names, literal, chosen) -> None:
     plt.close(fig)
 
 
+def literal_record(records) -> dict:
+    """Candidate 0 with its literal tracking: the literal profile itself."""
+    first = records[0]
+    claims = first["claims_by_tracking"]["literal"]
+    return {**first, "values": {**first["values"], "tracking": "literal"}, "claims": claims,
+            "tracking": "literal", "turn_limit": None}
+
+
 def write_outputs(out_dir, records, names, seed) -> dict:
     """Every file; -> their paths."""
     out_dir = pathlib.Path(out_dir)
-    literal, chosen = records[0], best(records)
+    literal, chosen = literal_record(records), best(records)
     files = {"profile": out_dir / "profile.toml", "report": out_dir / "report.md",
              "candidates": out_dir / "candidates.csv", "figure": out_dir / "claims.png"}
     files["profile"].write_text(profile_toml(chosen, len(records), seed))

@@ -85,15 +85,19 @@ def _cmd_calibrate(args) -> int:
         raise UserError(str(error)) from None
     out = _out_dir(args.out)
     t0 = time.perf_counter()
+    def progress(k):
+        bar.update(k - bar.n)
+        if bar.disable and k % calibrate.ROUND == 0:
+            print(f"[{k}/{args.trials}] candidates evaluated", file=sys.stderr, flush=True)
+
     with _bar(args.trials, "candidates") as bar, executor(args.workers, args.scheduler) as pool:
-        records = calibrate.search(args.trials, args.seed, spec, pool,
-                                   progress=lambda k: bar.update(k - bar.n))
+        records = calibrate.search(args.trials, args.seed, spec, pool, progress=progress)
     names = claim_names(spec)
     write_json_atomic(out / "candidates.json", records)
     files = calibrate_report.write_outputs(out, records, names, args.seed)
     chosen = calibrate.best(records)
     met = sum(chosen["claims"][n][0] for n in names)
-    literal = sum(records[0]["claims"][n][0] for n in names)
+    literal = sum(records[0]["claims_by_tracking"]["literal"][n][0] for n in names)
     print(f"{len(records)} candidates in {time.perf_counter() - t0:.0f} s: the literal profile "
           f"meets {literal} of {len(names)} open-loop claims, the best candidate {met}")
     print("wrote " + ", ".join(files.values()))

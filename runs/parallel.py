@@ -83,6 +83,15 @@ def _progress(total):
     return tqdm(total=total, unit="trial", disable=not sys.stderr.isatty(), file=sys.stderr)
 
 
+def _line(summary) -> str:
+    def pct(x):
+        return "n/a" if x is None else f"{100 * x:.1f} %"
+
+    return (f"{summary['model']}, {summary['robots']} robots, {summary['speed_cm_s']:g} cm/s, "
+            f"seed {summary['seed']}: SR1 {pct(summary['sr1'])}, SR2 {pct(summary['sr2'])} "
+            f"({summary['wall_seconds']:.0f} s)")
+
+
 def run_trials(configs, out_dir, workers=None, scheduler=None, resume=False) -> list[dict]:
     """Run every config (skipping finished ones when ``resume``); summaries in config order."""
     configs = list(configs)
@@ -107,4 +116,7 @@ def run_trials(configs, out_dir, workers=None, scheduler=None, resume=False) -> 
                     write_json_atomic(trial_path(out_dir, config), summary)
                     results[config.key] = summary
                     bar.update(1)
+                    if bar.disable:
+                        print(f"[{len(results)}/{len(configs)}] {_line(summary)}",
+                              file=sys.stderr, flush=True)
     return [results[c.key] for c in configs]

@@ -4,7 +4,8 @@ and the modelling options, each mapped onto vision overrides and trial settings.
 Ranges are Table 1's where it gives one, narrowed where the paper's text
 fixes more (the DSN's Delta_C keeps its rest at 0, "normalised within
 [0, 1)"); W_e and W_i keep their 5 x 5 and 9 x 9 sizes and 2:1 sigmas, only
-their spread changes; one K_sig and one K_sp serve both LGMDs.
+their spread changes; one K_sig and one K_sp serve both LGMDs. The tracking
+option is measured for each candidate rather than searched (``TRACKING``).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from typing import NamedTuple
 import arena
 import neural
 
-__all__ = ["PARAMETERS", "Parameter", "literal_values", "to_profile"]
+__all__ = ["PARAMETERS", "TRACKING", "Parameter", "literal_values", "to_profile"]
 
 
 class Parameter(NamedTuple):
@@ -44,13 +45,15 @@ PARAMETERS = (
     Parameter("correlator_scale", "log", 1 / 256, 1 / 8, source="the correlator unit (ours)"),
     Parameter("inhibitory_weight", "float", 0.0, 1.0, source="the band-pass's w (ours)"),
     Parameter("comparison", "choice", choices=neural.COMPARISONS, source="the switch (option)"),
-    Parameter("tracking", "choice", choices=("literal", "rate_limit"),
-              source="the tracking turn (option)"),
 )
+
+#: The tracking options a calibration measures (not searches): every candidate
+#: is checked under each, and the rate limit is kept only where it meets more claims.
+TRACKING = ("literal", "rate_limit")
 
 
 def literal_values() -> dict:
-    """The literal profile's value of every searched parameter."""
+    """The literal profile's value of every searched parameter (and its tracking)."""
     p = neural.VisionParams()
     return {
         "correlator_count": p.medulla.correlator_count,
@@ -83,8 +86,9 @@ def to_profile(values: dict, turn_limit_rad_s: float | None = None) -> dict:
         "lamina.inhibitory_weight": float(v["inhibitory_weight"]),
         "recognition.comparison": str(v["comparison"]),
     }
-    trial = {"tracking": str(v["tracking"])}
-    if v["tracking"] != "literal" and turn_limit_rad_s is not None:
+    tracking = str(v.get("tracking", "literal"))
+    trial = {"tracking": tracking}
+    if tracking != "literal" and turn_limit_rad_s is not None:
         trial["turn_limit_rad_s"] = float(turn_limit_rad_s)
     return {"trial": trial, "vision": vision}
 
@@ -94,11 +98,11 @@ def vision_params(values: dict, model="lgmds+dsns") -> neural.VisionParams:
 
 
 def check(values: dict) -> None:
-    """Every searched value in its range (the literal one included)."""
+    """Every searched value in its range (the literal one included), and a tracking option."""
     for p in PARAMETERS:
         x = values[p.name]
         if p.kind == "choice":
             assert x in p.choices, (p.name, x)
         else:
             assert p.low - 1e-12 <= x <= p.high + 1e-12 and math.isfinite(x), (p.name, x)
-    assert values["tracking"] in arena.TRACKING_MODES
+    assert values.get("tracking", "literal") in arena.TRACKING_MODES

@@ -84,10 +84,17 @@ def test_search_is_deterministic_and_starts_from_literal():
         with cf.ThreadPoolExecutor(1) as pool:
             runs.append(search(3, 7, BankSpec(**spec), pool))
     assert runs[0] == runs[1]
-    assert runs[0][0]["values"] == search_space.literal_values()
+    literal = search_space.literal_values()
+    first = runs[0][0]
+    assert {k: v for k, v in first["values"].items() if k != "tracking"} == \
+        {k: v for k, v in literal.items() if k != "tracking"}
     assert best(runs[0]) in runs[0]
     direct = evaluate_candidates(spec, [runs[0][1]["values"]])[0]
     assert direct["claims"] == runs[0][1]["claims"]
+    # the tracking option is measured: the rate limit only where it meets more claims
+    for r in runs[0]:
+        held = {o: sum(h for h, _ in c.values()) for o, c in r["claims_by_tracking"].items()}
+        assert (r["tracking"] == "rate_limit") == (held["rate_limit"] > held["literal"])
 
 
 def test_calibrate_command(tmp_path, capsys):
