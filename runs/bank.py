@@ -7,7 +7,8 @@ unless said, the closed-loop arena's walls, camera noise and robot gray):
 looming and recession at each speed; crossings both ways at each speed and
 crossing distance; straight approaches from angles off the axis; a still
 scene with a robot 20 cm ahead; the observer's own straight run past a
-textured wall; and its own turn on the spot at each rate of a ladder.
+textured wall; its own turn on the spot at each rate of a ladder; and its
+own approach to a wall, head-on and at small angles of incidence.
 """
 
 from __future__ import annotations
@@ -46,6 +47,12 @@ class BankSpec:
     run_wall_gap_m: float = 0.08
     """Shell-to-wall gap of the own straight run."""
     turn_rates_rad_s: tuple = TURN_RATES_RAD_S
+    approach_speeds_cm_s: tuple = (6.0, 10.0)
+    approach_angles_deg: tuple = (0, 30)
+    """Incidence of the own approach to a wall (0: head-on); direct and small
+    angles, which Fig. 6 gives to the LGMDs."""
+    approach_m: float = 0.30
+    """Path length of the own approach, ending with the shell at the wall."""
 
     def __post_init__(self):
         if isinstance(self.repeats, bool) or not isinstance(self.repeats, int) \
@@ -61,14 +68,15 @@ class Course:
     name: str
     kind: str
     value: float  # speed (cm/s), angle (deg) or turn rate (rad/s)
-    crossing_m: float
+    crossing_m: float  # the crossing distance, or an approach's incidence (deg)
     frames: np.ndarray
     length: np.ndarray
     count_from: int
 
 
 def course_list(spec: BankSpec) -> list[tuple]:
-    """(name, kind, value, crossing_m) of every course of the bank, in order."""
+    """(name, kind, value, extra) of every course of the bank, in order; extra is
+    the crossing distance (m) of a crossing, the incidence (deg) of an approach."""
     out = []
     for v in spec.speeds_cm_s:
         out += [(f"looming_{v:g}", "looming", v, 0.0), (f"recession_{v:g}", "recession", v, 0.0)]
@@ -79,6 +87,8 @@ def course_list(spec: BankSpec) -> list[tuple]:
     out.append(("still", "still", 0.0, 0.0))
     out += [(f"run_{v:g}", "run", v, 0.0) for v in spec.run_speeds_cm_s]
     out += [(f"turn_{w:g}", "turn", w, 0.0) for w in spec.turn_rates_rad_s]
+    out += [(f"approach_{v:g}_{a:d}deg", "approach", v, float(a))
+            for v in spec.approach_speeds_cm_s for a in spec.approach_angles_deg]
     return out
 
 
@@ -102,10 +112,12 @@ def _stimulus_course(scene, kind, value, crossing, spec, rng):
     return observer, local + scene.observer_xy, lengths
 
 
-def _own_course(scene, kind, value, spec, rng):
+def _own_course(scene, kind, value, extra, spec, rng):
     """The observer's own motion, no stimulus: (observer (R, T, 3), None, lengths)."""
     r, fps = spec.repeats, scene.fps
     warm = int(round(0.5 * fps))
+    if kind == "approach":
+        return _approach(scene, value, extra, spec, rng, warm)
     if kind == "still":
         t = int(round(2.0 * fps))
         pose = np.array([scene.observer_x_m, scene.observer_y_m, 0.0])
@@ -123,6 +135,25 @@ def _own_course(scene, kind, value, spec, rng):
     poses = np.zeros((r, t, 3))
     poses[:, :, 0], poses[:, :, 1] = 0.35, 0.275
     poses[:, :, 2] = np.angle(np.exp(1j * (start[:, None] - turned[None, :])))
+    return poses, None, np.full(r, t)
+
+
+def _approach(scene, speed, incidence_deg, spec, rng, warm):
+    """Straight at the right-hand wall (x = width) at ``incidence_deg`` from its
+    normal, over ``approach_m`` of path to the shell touching the wall, after
+    ``warm`` frames (not counted) of the same run from further back."""
+    r, fps = spec.repeats, scene.fps
+    a = math.radians(incidence_deg)
+    step = speed / 100.0 / fps
+    travel = spec.approach_m + warm * step
+    t = warm + int(math.ceil(spec.approach_m / step)) + 1
+    end_x = scene.arena_width_m - scene.robot_radius_m
+    end_y = 0.30 + 0.01 * rng.uniform(-1, 1, r)
+    s = np.minimum(np.arange(t) * step, travel)  # along the path from its start
+    poses = np.zeros((r, t, 3))
+    poses[:, :, 0] = end_x - (travel - s) * math.cos(a)
+    poses[:, :, 1] = end_y[:, None] - (travel - s) * math.sin(a)
+    poses[:, :, 2] = a
     return poses, None, np.full(r, t)
 
 
@@ -159,8 +190,8 @@ def render_bank(spec: BankSpec, scene: openloop.Scene | None = None, progress=No
     for index, (name, kind, value, crossing) in enumerate(course_list(spec)):
         entropy = (spec.seed, _BANK_KEY, index)
         rng = np.random.default_rng(entropy)
-        if kind in ("still", "run", "turn"):
-            observer, stimulus, lengths = _own_course(scene, kind, value, spec, rng)
+        if kind in ("still", "run", "turn", "approach"):
+            observer, stimulus, lengths = _own_course(scene, kind, value, crossing, spec, rng)
             count_from = 0 if kind == "still" else int(round(0.5 * scene.fps))
         else:
             observer, stimulus, lengths = _stimulus_course(scene, kind, value, crossing, spec, rng)

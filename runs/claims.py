@@ -24,7 +24,11 @@ it holds) that tells an optimiser how far it is from holding:
 - own_turn_lgmds_silent / own_turn_dsns_silent: the same for its own
   tracking turn at the fastest rate its tracking option allows. The LGMD
   half is the one that matters for avoidance (a false collision); the DSN
-  half asks for no optomotor response to a whole-field turn.
+  half asks for no optomotor response to a whole-field turn;
+- own_wall_approach_collision: the robot's own approach to a wall, head-on
+  and at small angles of incidence, confirms a collision before contact in
+  every repeat (Fig. 6 gives direct and small-angle approaches to the LGMDs;
+  here the looming object is the wall and the robot moves).
 """
 
 from __future__ import annotations
@@ -135,7 +139,7 @@ def claim_names(spec) -> list[str]:
                "angular_direct_to_lgmds", "switch_translation_no_collision",
                "switch_angular_no_collision", "switch_looming_collision", "still_silent",
                "own_run_lgmds_silent", "own_run_dsns_silent", "own_turn_lgmds_silent",
-               "own_turn_dsns_silent"])
+               "own_turn_dsns_silent", "own_wall_approach_collision"])
 
 
 def evaluate(results, spec, tracking="literal") -> dict:
@@ -193,4 +197,6 @@ def evaluate(results, spec, tracking="literal") -> dict:
     for what, cols in (("lgmds", slice(0, 2)), ("dsns", slice(2, 4))):
         turn = {"t": _below_one(mean[f"turn_{limit:g}"][cols].max())}
         out[f"own_turn_{what}_silent"] = _check(turn, ["t"])
+    out["own_wall_approach_collision"] = _always(
+        [hit[n] for n in results if n.startswith("approach_")])
     return out

@@ -21,8 +21,9 @@ __all__ = ["DEFAULT_PROFILE", "PROFILES", "load_profile", "profile_path", "read_
 #: The shipped profiles, in runs/profiles/<name>.toml.
 PROFILES = ("literal", "calibrated")
 
-#: The profile a command uses without --profile.
-DEFAULT_PROFILE = "literal"
+#: The profile a command uses without --profile: calibrated, because it meets
+#: more of the paper's open-loop claims than literal (23 of 27 against 17).
+DEFAULT_PROFILE = "calibrated"
 
 
 def profile_path(name: str) -> pathlib.Path:

@@ -15,12 +15,27 @@ from runs.cli import main
 from runs.profile import read_profile_file
 
 SMALL = BankSpec(repeats=1, speeds_cm_s=(3.0, 15.0), crossings_m=(0.175,),
-                 angles_deg=(-30, 0, 30), run_speeds_cm_s=(10.0,), turn_rates_rad_s=(0.05, 0.857))
+                 angles_deg=(-30, 0, 30), run_speeds_cm_s=(10.0,), turn_rates_rad_s=(0.05, 0.857),
+                 approach_speeds_cm_s=(10.0,), approach_angles_deg=(0, 30))
 
 
 @pytest.fixture(scope="module")
 def bank():
     return render_bank(SMALL)
+
+
+def test_own_approach_ends_with_the_shell_at_the_wall():
+    from runs.bank import _approach
+    from runs.openloop import Scene
+
+    scene = Scene()
+    poses, _, lengths = _approach(scene, 10.0, 30.0, SMALL, np.random.default_rng(0), 15)
+    end = poses[0, -1]
+    assert end[0] == pytest.approx(scene.arena_width_m - scene.robot_radius_m)
+    assert end[2] == pytest.approx(np.radians(30.0))
+    step = np.diff(poses[0, :, :2], axis=0)
+    assert np.allclose(np.hypot(*step.T)[:-1], 0.1 / 30)  # 10 cm/s along the heading
+    assert lengths[0] == poses.shape[1]
 
 
 def test_bank_holds_every_course_once(bank):
@@ -51,7 +66,8 @@ def test_literal_claims(bank):
     claims = evaluate(results, SMALL, "literal")
     assert list(claims) == claim_names(SMALL)
     for name in ("looming_slow_silent", "dsn_silent_in_depth", "recession_lgmd2_quiet",
-                 "translation_15_17.5cm", "angular_direct_to_lgmds", "still_silent"):
+                 "translation_15_17.5cm", "angular_direct_to_lgmds", "still_silent",
+                 "own_wall_approach_collision"):
         assert claims[name][0], (name, claims[name])
     assert not claims["translation_3_17.5cm"][0]  # the DSNs miss slow crossings
     assert not claims["own_turn_lgmds_silent"][0]  # Eq. 13's fastest turn fires the LGMDs
@@ -78,7 +94,8 @@ def test_literal_point_is_the_default_vision_system():
 def test_search_is_deterministic_and_starts_from_literal():
     spec = {"repeats": 1, "speeds_cm_s": (3.0, 15.0), "crossings_m": (0.175,),
             "angles_deg": (-30, 0, 30), "run_speeds_cm_s": (10.0,),
-            "turn_rates_rad_s": (0.05, 0.857)}
+            "turn_rates_rad_s": (0.05, 0.857), "approach_speeds_cm_s": (10.0,),
+            "approach_angles_deg": (0,)}
     runs = []
     for _ in range(2):
         with cf.ThreadPoolExecutor(1) as pool:

@@ -95,7 +95,12 @@ def test_arena_config_file(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["robots"] == 2 and summary["seed"] == 5
     assert summary["config"]["texture"] == "checkers"
-    assert summary["config"]["vision"] == {"lgmd1.k_sig": 0.5}
+    # the file's overrides go over the default profile's
+    from runs.profile import DEFAULT_PROFILE, load_profile
+
+    profile = load_profile(DEFAULT_PROFILE)
+    assert summary["config"]["vision"] == {**profile["vision"], "lgmd1.k_sig": 0.5}
+    assert summary["config"]["tracking"] == profile["trial"].get("tracking", "literal")
 
 
 @pytest.mark.parametrize("argv, needle", [

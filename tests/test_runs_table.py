@@ -51,15 +51,23 @@ def test_table_command_writes_md_csv_png(tmp_path):
     assert (out / "table.png").stat().st_size > 5000
 
 
+def _default_profile_base():
+    from runs.profile import DEFAULT_PROFILE, load_profile
+
+    profile = load_profile(DEFAULT_PROFILE)
+    return TrialConfig(**profile["trial"], vision=tuple(profile["vision"].items()))
+
+
 def test_interrupted_table_resumes_to_the_same_table(tmp_path):
     full, part = tmp_path / "full", tmp_path / "part"
     assert main(["table", *GRID, "--out", str(full), "--workers", "1"]) == 0
     # an 'interrupted' run: only the first trial finished
-    configs = table_configs(0.05, 1, robots=(3,), speeds=(10.0,))
+    configs = table_configs(0.05, 1, robots=(3,), speeds=(10.0,), base=_default_profile_base())
     run_trials(configs[:1], part, workers=1)
-    mtime = next((part / "trials").iterdir()).stat().st_mtime_ns
+    first = part / "trials" / f"{configs[0].key}.json"
+    mtime = first.stat().st_mtime_ns
     assert main(["table", *GRID, "--out", str(part), "--workers", "1", "--resume"]) == 0
-    assert next((part / "trials").iterdir()).stat().st_mtime_ns == mtime  # skipped, not re-run
+    assert first.stat().st_mtime_ns == mtime  # skipped, not re-run
     strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_seconds"} for r in rows]  # noqa: E731
     assert strip(csv.DictReader(open(full / "table.csv"))) == strip(
         csv.DictReader(open(part / "table.csv")))
