@@ -1,8 +1,8 @@
 """``synvis calibrate``: search Table 1's ranges for the open-loop claims (Optuna).
 
 The objective is the paper's open-loop claims only (runs.claims, on the
-rendered bank of runs.bank): the number that hold, plus a small term for
-how far the rest are from holding. Table II is never looked at. Candidates
+rendered bank of runs.bank): each claim family weighs one (the share of its
+checks that hold), plus a small term for how far the rest are from holding. Table II is never looked at. Candidates
 are asked from a seeded TPE sampler in rounds of fixed size and evaluated
 in jobs on the local pool or a Dask cluster, so the same seed and number
 of trials give the same result wherever it runs.
@@ -16,9 +16,10 @@ import numpy as np
 
 from runs import search_space
 from runs.bank import BankSpec, render_bank
-from runs.claims import claim_names, evaluate, run_bank, tracking_limit
+from runs.claims import (BASELINE_COURSES, claim_families, claim_names, evaluate, run_bank,
+                         tracking_limit)
 
-__all__ = ["ROUND", "evaluate_candidates", "score", "search"]
+__all__ = ["ROUND", "evaluate_candidates", "family_score", "score", "search"]
 
 #: Candidates asked (and told) per round, whatever the number of workers.
 ROUND = 32
@@ -26,11 +27,17 @@ ROUND = 32
 JOB = 8
 
 
+def family_score(claims: dict) -> float:
+    """Each claim family weighs one: the share of its checks that hold, summed."""
+    return sum(np.mean([claims[n][0] for n in checks])
+               for checks in claim_families(list(claims)).values())
+
+
 def score(claims: dict) -> float:
-    """Claims that hold, plus less than one for the mean margin (log-spikes)."""
-    held = sum(h for h, _ in claims.values())
+    """The family score, plus less than a twelfth of a family for the mean
+    margin (log-spikes), which only breaks ties."""
     margins = [max(min(m, 3.0), -3.0) for _, m in claims.values()]
-    return held + 0.45 * (1.0 + math.tanh(float(np.mean(margins)) / 2.0))
+    return float(family_score(claims) + 0.02 * (1.0 + math.tanh(float(np.mean(margins)) / 2.0)))
 
 
 def evaluate_candidates(spec: dict, candidates: list[dict]) -> list[dict]:
@@ -43,14 +50,17 @@ def evaluate_candidates(spec: dict, candidates: list[dict]) -> list[dict]:
     """
     bank_spec = BankSpec(**spec)
     bank = render_bank(bank_spec)
+    looming = [c for c in bank if c.name in BASELINE_COURSES]
     out = []
     for values in candidates:
         results = run_bank(bank, search_space.vision_params(values))
+        baselines = {m: run_bank(looming, search_space.vision_params(values, m))
+                     for m in ("lgmd1+lgmd2", "lgmd2")}
         by = {}
         for option in search_space.TRACKING:
-            claims = evaluate(results, bank_spec, option)
+            claims = evaluate(results, bank_spec, option, baselines)
             by[option] = {k: [bool(h), float(m)] for k, (h, m) in claims.items()}
-        held = {option: sum(h for h, _ in c.values()) for option, c in by.items()}
+        held = {option: family_score(c) for option, c in by.items()}
         kept = "rate_limit" if held["rate_limit"] > held["literal"] else "literal"
         out.append({"tracking": kept, "claims": by[kept],
                     "turn_limit": tracking_limit(results, bank_spec, kept),

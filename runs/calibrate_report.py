@@ -9,7 +9,8 @@ import pathlib
 import numpy as np
 
 from runs import search_space
-from runs.calibrate import best
+from runs.calibrate import best, family_score
+from runs.claims import claim_families
 
 __all__ = ["conflicts", "profile_toml", "write_outputs"]
 
@@ -41,10 +42,12 @@ def profile_toml(record, n_candidates, seed) -> str:
     """The best candidate as a profile (loadable with --config and --profile)."""
     profile = search_space.to_profile(record["values"], record["turn_limit"])
     held = sum(h for h, _ in record["claims"].values())
+    families = len(claim_families(list(record["claims"])))
     lines = [f"# synvis profile \"calibrated\": written by synvis calibrate (seed {seed}, "
              f"{n_candidates} candidates)",
-             f"# on the paper's open-loop claims only; meets {held} of "
-             f"{len(record['claims'])} (report.md). Never fitted to Table II.", "[trial]"]
+             f"# on the paper's open-loop claims only: {family_score(record['claims']):.2f} of "
+             f"{families} claims, {held} of {len(record['claims'])} checks (report.md).",
+             "# Never fitted to Table II.", "[trial]"]
     lines += [f"{k} = {_toml(v)}" for k, v in profile["trial"].items()]
     lines += ["", "[vision]"]
     lines += [f"\"{k}\" = {_toml(v)}" for k, v in profile["vision"].items()]
@@ -74,19 +77,24 @@ def _fmt(x):
 
 def report_markdown(records, names, seed, literal, chosen) -> str:
     c = conflicts(records, names)
+    families = claim_families(names)
+    family_of = {n: f for f, checks in families.items() for n in checks}
     n_lit = sum(literal["claims"][n][0] for n in names)
     n_cal = sum(chosen["claims"][n][0] for n in names)
+    f_lit, f_cal = family_score(literal["claims"]), family_score(chosen["claims"])
     lines = ["# Calibration on the paper's open-loop claims", "",
              f"{len(records)} candidates (seed {seed}); candidate 0 is the literal profile.",
-             f"The literal profile meets **{n_lit} of {len(names)}** claims; the best "
-             f"candidate (#{chosen['number']}) meets **{n_cal}**; no candidate met more "
-             f"than {c['most']}.", "",
-             "## Claims", "", "| claim | literal | calibrated | candidates meeting it | "
-             "most claims met alongside it |", "|---|---|---|---|---|"]
+             f"Each of the {len(families)} claims weighs one, the share of its checks that "
+             f"hold. The literal profile scores **{f_lit:.2f} of {len(families)}** "
+             f"({n_lit} of {len(names)} checks); the best candidate (#{chosen['number']}) "
+             f"**{f_cal:.2f}** ({n_cal} checks); no candidate met more than {c['most']} checks.",
+             "", "## Claims and their checks", "",
+             "| claim | check | literal | calibrated | candidates meeting it | "
+             "most checks met alongside it |", "|---|---|---|---|---|---|"]
     held = _held(records, names)
     for k, n in enumerate(names):
         lit, cal = literal["claims"][n], chosen["claims"][n]
-        lines.append(f"| {n} | {'yes' if lit[0] else 'no'} ({lit[1]:+.2f}) | "
+        lines.append(f"| {family_of[n]} | {n} | {'yes' if lit[0] else 'no'} ({lit[1]:+.2f}) | "
                      f"{'yes' if cal[0] else 'no'} ({cal[1]:+.2f}) | {int(held[:, k].sum())} | "
                      f"{c['cost'].get(n, '-')} |")
     lines += ["", "Margins in log-spikes (positive: holds). The own-turn claims are checked at "

@@ -17,7 +17,9 @@ it holds) that tells an optimiser how far it is from holding:
   30 degrees and more drive the DSN on their side more than the LGMDs; a
   direct one drives the LGMDs more than the DSNs;
 - switch_*: the switch's outcome: crossings and large-angle approaches never
-  confirm a collision (Eq. 11); looming at 10 cm/s and faster always does;
+  confirm a collision (Eq. 11); looming at 10 cm/s and faster always does,
+  in each of the three models (their LGMDs share every parameter, and Eq. 11
+  counts LGMD2 alone in the LGMD2 model);
 - still_silent: no neuron fires for a still scene;
 - own_run_lgmds_silent / own_run_dsns_silent: neither the LGMDs nor the DSNs
   fire for the robot's own straight run past a textured wall;
@@ -39,7 +41,11 @@ import numpy as np
 
 import neural
 
-__all__ = ["claim_names", "evaluate", "run_bank", "tracking_limit"]
+__all__ = ["BASELINE_COURSES", "claim_families", "claim_names", "evaluate", "run_bank",
+           "tracking_limit"]
+
+#: The courses the two models without DSNs run too (for switch_looming_collision).
+BASELINE_COURSES = ("looming_10", "looming_15")
 
 _LOG2 = math.log(2.0)
 L1, L2, DR, DL = range(4)
@@ -142,8 +148,27 @@ def claim_names(spec) -> list[str]:
                "own_turn_dsns_silent", "own_wall_approach_collision"])
 
 
-def evaluate(results, spec, tracking="literal") -> dict:
-    """{claim: (holds, margin)} for the bank's results (:func:`run_bank`)."""
+def claim_families(names) -> dict:
+    """{family: [checks]}: one family a claim of the paper (and of the own-motion
+    list); the crossings' speed x distance checks are one claim, and so are the
+    two angular, the three switch and each pair of own-motion checks."""
+    families = {}
+    for name in names:
+        if name.startswith("translation_"):
+            key = "translation"
+        elif name.startswith(("angular_", "switch_")):
+            key = name.split("_")[0]
+        elif name.startswith(("own_run_", "own_turn_")):
+            key = "_".join(name.split("_")[:2])
+        else:
+            key = name
+        families.setdefault(key, []).append(name)
+    return families
+
+
+def evaluate(results, spec, tracking="literal", baselines=None) -> dict:
+    """{claim: (holds, margin)} for the bank's results (:func:`run_bank`);
+    ``baselines``: {model: results on BASELINE_COURSES} of the models without DSNs."""
     mean = {name: counts.mean(axis=0) for name, (counts, _) in results.items()}
     hit = {name: collided.mean() for name, (_, collided) in results.items()}
     speeds = spec.speeds_cm_s
@@ -187,7 +212,11 @@ def evaluate(results, spec, tracking="literal") -> dict:
     crossings = [n for n in results if n.startswith(("right_", "left_"))]
     out["switch_translation_no_collision"] = _never([hit[n] for n in crossings])
     out["switch_angular_no_collision"] = _never([hit[f"angular_{a:+d}"] for a in large])
-    out["switch_looming_collision"] = _always([hit[f"looming_{v:g}"] for v in speeds if v >= 10])
+    fast = [f"looming_{v:g}" for v in speeds if v >= 10]
+    shares = [hit[n] for n in fast]
+    for other in (baselines or {}).values():
+        shares += [other[n][1].mean() for n in fast if n in other]
+    out["switch_looming_collision"] = _always(shares)
     out["still_silent"] = _check({"all": _below_one(mean["still"].max())}, ["all"])
     runs = [n for n in results if n.startswith("run_")]
     limit = tracking_limit(results, spec, tracking)

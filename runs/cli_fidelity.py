@@ -72,7 +72,7 @@ def _cmd_calibrate(args) -> int:
 
     from runs import calibrate, calibrate_report
     from runs.bank import BankSpec
-    from runs.claims import claim_names
+    from runs.claims import claim_families, claim_names
     from runs.parallel import executor, write_json_atomic
 
     if not 1 <= args.trials <= 100_000:
@@ -96,10 +96,13 @@ def _cmd_calibrate(args) -> int:
     write_json_atomic(out / "candidates.json", records)
     files = calibrate_report.write_outputs(out, records, names, args.seed)
     chosen = calibrate.best(records)
-    met = sum(chosen["claims"][n][0] for n in names)
-    literal = sum(records[0]["claims_by_tracking"]["literal"][n][0] for n in names)
-    print(f"{len(records)} candidates in {time.perf_counter() - t0:.0f} s: the literal profile "
-          f"meets {literal} of {len(names)} open-loop claims, the best candidate {met}")
+    literal = records[0]["claims_by_tracking"]["literal"]
+    families = len(claim_families(names))
+    print(f"{len(records)} candidates in {time.perf_counter() - t0:.0f} s: of {families} "
+          f"open-loop claims the literal profile meets {calibrate.family_score(literal):.2f}, "
+          f"the best candidate {calibrate.family_score(chosen['claims']):.2f} "
+          f"({sum(literal[n][0] for n in names)} and "
+          f"{sum(chosen['claims'][n][0] for n in names)} of {len(names)} checks)")
     print("wrote " + ", ".join(files.values()))
     if len(records) < args.trials:
         print(f"synvis: interrupted after {len(records)} of {args.trials} candidates",

@@ -4,7 +4,8 @@ and the modelling options, each mapped onto vision overrides and trial settings.
 Ranges are Table 1's where it gives one, narrowed where the paper's text
 fixes more (the DSN's Delta_C keeps its rest at 0, "normalised within
 [0, 1)"); W_e and W_i keep their 5 x 5 and 9 x 9 sizes and 2:1 sigmas, only
-their spread changes; one K_sig and one K_sp serve both LGMDs. The tracking
+their spread changes; one K_sig and one K_sp serve both LGMDs, and the LGMDs'
+K_sp stays high enough for Eq. 11 to be met by LGMD2 alone (``LGMD_K_SP_LOW``). The tracking
 option is measured for each candidate rather than searched (``TRACKING``).
 """
 
@@ -17,6 +18,12 @@ import arena
 import neural
 
 __all__ = ["PARAMETERS", "TRACKING", "Parameter", "literal_values", "to_profile"]
+
+
+#: The LGMD2 model confirms a collision (Eq. 11) with N_sp = 6 spikes of LGMD2
+#: alone in N_t = 4 frames (Table 1), so an LGMD must be able to fire twice a
+#: frame: floor(e^{K_sp (1 - T_sp)}) >= 2 needs K_sp >= ln 2 / (1 - 0.7).
+LGMD_K_SP_LOW = math.log(2.0) / (1.0 - 0.7) + 1e-3
 
 
 class Parameter(NamedTuple):
@@ -37,7 +44,8 @@ PARAMETERS = (
     Parameter("lgmd_k_sig", "float", 0.1, 0.6, source="K_sig (LGMDs), Table 1: 0.1~0.6"),
     Parameter("dsn_k_sig", "float", 0.1, 0.6, source="K_sig (DSNs), Table 1: 0.1~0.6"),
     Parameter("dsn_delta_c", "float", 0.5, 0.9, source="Delta_C (DSNs), Table 1: 0~1"),
-    Parameter("lgmd_k_sp", "float", 1.0, 6.0, source="K_sp (LGMDs), Table 1: 1~6"),
+    Parameter("lgmd_k_sp", "float", LGMD_K_SP_LOW, 6.0,
+              source="K_sp (LGMDs), Table 1: 1~6, at least ln 2 / (1 - T_sp)"),
     Parameter("dsn_k_sp", "float", 1.0, 6.0, source="K_sp (DSNs), Table 1: 1~6"),
     Parameter("excitatory_sigma_px", "float", 1.0, 3.0,
               source="W_e / W_i spread, Table 1: weights 1/(4~128)"),

@@ -86,11 +86,15 @@ def point_config(model: str, unit_row, base: TrialConfig) -> TrialConfig:
     values = {f.name: _value(f, u) for f, u in zip(factors_for(model), unit_row)}
     searched = {**search_space.literal_values(), **{k: v for k, v in values.items()
                                                     if k in search_space.literal_values()}}
-    profile = search_space.to_profile(searched, values.get("turn_limit_rad_s", 0.2))
+    profile = search_space.to_profile(searched, values.get("turn_limit_rad_s"))
     trial = {k: values[k] for k in _ARENA}
     trial.update(profile["trial"])
-    if model != "lgmds+dsns":
+    # the design alone sets the tracking: nothing of the base's may leak in
+    if model == "lgmds+dsns":
+        trial["turn_limit_rad_s"] = values["turn_limit_rad_s"]
+    else:
         trial["tracking"] = "literal"
+        trial["turn_limit_rad_s"] = TrialConfig.turn_limit_rad_s
     fields = {**base.to_dict(), **trial, "model": model, "vision": profile["vision"]}
     fields["vision"] = tuple(fields["vision"].items())
     return TrialConfig(**fields)

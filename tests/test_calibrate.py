@@ -9,7 +9,7 @@ import pytest
 import neural
 from runs import search_space
 from runs.bank import BankSpec, course_list, render_bank
-from runs.calibrate import best, evaluate_candidates, score, search
+from runs.calibrate import best, evaluate_candidates, family_score, score, search
 from runs.claims import claim_names, evaluate, run_bank, tracking_limit
 from runs.cli import main
 from runs.profile import read_profile_file
@@ -78,10 +78,23 @@ def test_literal_claims(bank):
         assert holds == (margin > 0) or margin == 0
 
 
-def test_score_counts_claims_first():
-    few = {"a": (True, 0.1), "b": (False, 3.0)}
-    many = {"a": (True, 0.0), "b": (True, 0.0)}
-    assert score(many) > score(few) > 1
+def test_score_weighs_each_claim_once():
+    from runs.calibrate import family_score
+    from runs.claims import claim_families
+
+    names = claim_names(BankSpec())  # 12 crossing checks: one claim
+    families = claim_families(names)
+    assert families["translation"] == [n for n in names if n.startswith("translation_")]
+    assert families["switch"] == ["switch_translation_no_collision",
+                                  "switch_angular_no_collision", "switch_looming_collision"]
+    assert sum(len(v) for v in families.values()) == len(names)
+    every = {n: (True, 0.0) for n in names}
+    assert family_score(every) == len(families)
+    # one switch check outweighs a crossing check, and margins only break ties
+    no_switch = {**every, "switch_looming_collision": (False, -1.0)}
+    no_crossing = {**every, names[0]: (False, -1.0)}
+    assert score(no_crossing) > score(no_switch)
+    assert score(every) - family_score(every) < 1 / 12
 
 
 def test_literal_point_is_the_default_vision_system():
@@ -110,7 +123,7 @@ def test_search_is_deterministic_and_starts_from_literal():
     assert direct["claims"] == runs[0][1]["claims"]
     # the tracking option is measured: the rate limit only where it meets more claims
     for r in runs[0]:
-        held = {o: sum(h for h, _ in c.values()) for o, c in r["claims_by_tracking"].items()}
+        held = {o: family_score(c) for o, c in r["claims_by_tracking"].items()}
         assert (r["tracking"] == "rate_limit") == (held["rate_limit"] > held["literal"])
 
 
@@ -138,3 +151,19 @@ def test_calibrate_bad_input(argv, message, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+def test_every_model_must_confirm_fast_looming(bank):
+    """The LGMDs' parameters serve all three models: an LGMD that cannot fire
+    twice a frame leaves LGMD2 alone below N_sp = 6 spikes in 4 frames."""
+    from runs.claims import BASELINE_COURSES
+
+    looming = [c for c in bank if c.name in BASELINE_COURSES]
+    assert [c.name for c in looming] == ["looming_15"]
+    for k_sp, holds in ((4.0, True), (1.3, False)):
+        values = {**search_space.literal_values(), "lgmd_k_sp": k_sp}
+        results = run_bank(bank, search_space.vision_params(values))
+        baselines = {m: run_bank(looming, search_space.vision_params(values, m))
+                     for m in ("lgmd1+lgmd2", "lgmd2")}
+        claims = evaluate(results, SMALL, "literal", baselines)
+        assert claims["switch_looming_collision"][0] == holds, k_sp

@@ -207,7 +207,8 @@ def test_openloop_recording_holds_repeat_0_of_each_course(tmp_path):
 
     path = tmp_path / "ol.rrd"
     assert main(["openloop", "--pattern", "right", "--speed", "15", "--repeats", "2",
-                 "--out", str(tmp_path / "o"), "--rerun", str(path), "--rerun-every", "3"]) == 0
+                 "--out", str(tmp_path / "o"), "--rerun", str(path), "--rerun-every", "3",
+                 "--profile", "literal"]) == 0
     course = openloop.run_course("right", 15.0, repeats=2, seed=0)
     n = int(course.frames.max())
     data = read_rrd(path)
