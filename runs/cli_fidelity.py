@@ -11,6 +11,14 @@ from runs.errors import UserError
 __all__ = ["register"]
 
 
+def _require(module: str, extra: str) -> None:
+    """Fail before any work when an optional library is missing."""
+    import importlib.util
+
+    if importlib.util.find_spec(module) is None:
+        raise UserError(f"this command needs {module}: pip install 'synvis[{extra}]'")
+
+
 def _cmd_explain(args) -> int:
     import arena
     from runs import explain
@@ -75,6 +83,7 @@ def _cmd_calibrate(args) -> int:
     from runs.claims import claim_families, claim_names
     from runs.parallel import executor, write_json_atomic
 
+    _require("optuna", "calibrate")
     if not 1 <= args.trials <= 100_000:
         raise UserError(f"--trials must be in [1, 100000], got {args.trials}")
     if not 0 <= args.seed < 2**31:
@@ -119,6 +128,7 @@ def _cmd_sensitivity(args) -> int:
     from runs.settings import trial_config
     from runs.table import MODELS
 
+    _require("SALib", "sensitivity")
     models = tuple(args.models or MODELS)
     for model in models:
         if model not in MODELS:
