@@ -22,7 +22,7 @@ __all__ = ["DEFAULT_PROFILE", "PROFILES", "load_profile", "profile_path", "read_
 PROFILES = ("literal", "calibrated")
 
 #: The profile a command uses without --profile: calibrated, because it meets
-#: more of the paper's open-loop claims than literal (23 of 27 against 17).
+#: more of the paper's open-loop claims than literal (11.25 of 12 against 9.67).
 DEFAULT_PROFILE = "calibrated"
 
 
