@@ -45,6 +45,12 @@ def lowpass_coefficient(tau_ms: float, dt_ms: float) -> float:
     return dt_ms / (dt_ms + tau_ms)
 
 
+def _check_int(name: str, value: int, low: int, high: int) -> None:
+    # a float here would be truncated somewhere downstream, or fail there
+    if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
+        raise ValueError(f"{name} must be an int in [{low}, {high}], got {value!r}")
+
+
 def _check(name: str, value: float, low: float, high: float) -> None:
     # NaN fails the comparison too, so it is rejected with the same message.
     number = isinstance(value, (int, float)) and not isinstance(value, bool)
@@ -63,7 +69,7 @@ class RetinaParams:
     """u (Eq. 1): a_i = (1 + e^{u i})^-1. Paper: u = 1."""
 
     def __post_init__(self):
-        _check("retina.persistence_frames", self.persistence_frames, 0, 8)
+        _check_int("retina.persistence_frames", self.persistence_frames, 0, 8)
         _check("retina.persistence_rate", self.persistence_rate, 0.0, 10.0)
 
     @property
@@ -151,8 +157,8 @@ class MedullaParams:
         _check("medulla.tau_delay_ms", self.tau_delay_ms, 0.0, 1000.0)
         _check("medulla.on_inhibition_bias", self.on_inhibition_bias, 0.0, 10.0)
         _check("medulla.off_local_bias", self.off_local_bias, 0.0, 10.0)
-        _check("medulla.correlator_spacing_px", self.correlator_spacing_px, 1, 16)
-        _check("medulla.correlator_count", self.correlator_count, 1, 16)
+        _check_int("medulla.correlator_spacing_px", self.correlator_spacing_px, 1, 16)
+        _check_int("medulla.correlator_count", self.correlator_count, 1, 16)
         _check("medulla.lateral_scale", self.lateral_scale, 0.1, 2.0)
 
     @property
@@ -225,8 +231,11 @@ class DsnParams:
     """K_sig of the DSN sigmoid. Table 1: 0.1~0.6."""
 
     delta_c: float = 0.5
-    """Delta_C: the DSN output is 2 (f(x) + 0.5 - Delta_C) - 1 signed by the
-    direction of x, so DSN-R lies in [0, 1) and DSN-L in (-1, 0]."""
+    """Delta_C (Eq. 9-10): the DSN output is U = (f(|x|) - Delta_C) / (1 - Delta_C),
+    clipped to [0, 1) and signed by the direction of x (f, the sigmoid, lies in
+    [0.5, 1) for |x| >= 0), so DSN-R lies in [0, 1) and DSN-L in (-1, 0]. At the
+    default 0.5 this is 2 f(|x|) - 1. At most 0.99: the mapping divides by
+    1 - Delta_C."""
 
     k_sp: float = 4.0
     """K_sp (Eq. 10), spike gain. Table 1: 1~6."""
@@ -273,8 +282,8 @@ class RecognitionParams:
     of their top rate. Ties go to the LGMDs in every case."""
 
     def __post_init__(self):
-        _check("recognition.collision_spikes", self.collision_spikes, 1, 10_000)
-        _check("recognition.window_frames", self.window_frames, 1, 1000)
+        _check_int("recognition.collision_spikes", self.collision_spikes, 1, 10_000)
+        _check_int("recognition.window_frames", self.window_frames, 1, 1000)
         _check("recognition.turning_gain", self.turning_gain, 0.0, 1000.0)
         _check("recognition.tau_turning_ms", self.tau_turning_ms, 0.0, 100_000.0)
         if self.comparison not in COMPARISONS:
@@ -379,5 +388,14 @@ def with_overrides(params: VisionParams, overrides: dict) -> VisionParams:
         else:
             top[head] = value
     for head, changes in nested.items():
-        top[head] = dataclasses.replace(getattr(params, head), **changes)
+        try:
+            top[head] = dataclasses.replace(getattr(params, head), **changes)
+        except ValueError as error:
+            raise ValueError(_as_written(str(error), head)) from None
     return dataclasses.replace(params, **top)
+
+
+def _as_written(message: str, head: str) -> str:
+    """A layer's error under the name the user wrote: 'lgmd1.k_sig', not 'lgmd.k_sig'."""
+    prefix, dot, rest = message.partition(".")
+    return f"{head}.{rest}" if dot and prefix.isidentifier() else message

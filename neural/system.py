@@ -125,8 +125,10 @@ class VisionSystem:
             return np.ascontiguousarray(frames)
         if frames.dtype.kind != "f":
             raise ValueError(f"frames must be uint8 or float in [0, 255], got dtype {frames.dtype}")
-        if not np.all(np.isfinite(frames)):
-            raise ValueError("frames must be finite")
+        low, high = float(frames.min(initial=0.0)), float(frames.max(initial=0.0))
+        if not (0.0 <= low and high <= 255.0):  # NaN fails here too
+            raise ValueError(f"frames must be finite, uint8 or float in [0, 255], got values "
+                             f"in [{low:g}, {high:g}]")
         return np.ascontiguousarray(frames, dtype=np.float32)
 
     def step(self, frames, record: int | None = None) -> VisionOutput:

@@ -9,6 +9,7 @@ import pathlib
 import numpy as np
 
 from runs.onsets import EXPLAIN_COLUMNS
+from runs.progress import announce_compile
 from runs.trial import TrialConfig, TrialResult, run_trial
 
 __all__ = ["EVENT_COLUMNS", "event_columns", "run_arena", "write_events", "write_frames"]
@@ -63,6 +64,7 @@ def run_arena(config: TrialConfig, out_dir, frames=True, observer=None, layers_o
     """Run one trial; write summary.json, events.csv and (``frames``) frames.parquet."""
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    announce_compile()
     result = run_trial(config, records=frames, observer=observer, layers_of=layers_of)
     summary = result.summary()
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))

@@ -11,6 +11,7 @@ of trials give the same result wherever it runs.
 from __future__ import annotations
 
 import math
+import signal
 
 import numpy as np
 
@@ -18,6 +19,7 @@ from runs import search_space
 from runs.bank import BankSpec, render_bank
 from runs.claims import (BASELINE_COURSES, claim_families, claim_names, evaluate, run_bank,
                          tracking_limit)
+from runs.stopping import Interrupted, stop_pool
 
 __all__ = ["ROUND", "evaluate_candidates", "family_score", "score", "search"]
 
@@ -86,7 +88,8 @@ def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> lis
     has the literal profile's vision (its literal tracking: claims_by_tracking).
 
     ``pool`` is a concurrent.futures executor; ``progress(k)`` is called as
-    candidates finish. Stopped early (KeyboardInterrupt), it returns what finished.
+    candidates finish. Stopped early, it raises runs.stopping.Interrupted with the
+    finished candidates in its ``records``.
     """
     import optuna
 
@@ -114,9 +117,14 @@ def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> lis
                 study.tell(trial, s)
                 records.append({"number": trial.number, "values": {**v, "tracking": r["tracking"]},
                                 **r, "score": s})
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as stop:
         for job in locals().get("jobs", []):
             job.cancel()
+        stop_pool(pool)
+        interrupted = Interrupted(getattr(stop, "signum", signal.SIGINT),
+                                  f"interrupted after {len(records)} of {n_trials} candidates")
+        interrupted.records = records
+        raise interrupted from None
     return records
 
 

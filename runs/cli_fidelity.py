@@ -7,8 +7,19 @@ import pathlib
 import sys
 
 from runs.errors import UserError
+from runs.stopping import Interrupted
 
 __all__ = ["register"]
+
+
+def _check_runner(args) -> None:
+    from runs import checks
+    from runs.parallel import check_scheduler
+
+    if args.workers is not None:
+        checks.integer("--workers", args.workers, 1, 1024)
+    if args.scheduler is not None:
+        check_scheduler(args.scheduler)
 
 
 def _require(module: str, extra: str) -> None:
@@ -28,6 +39,9 @@ def _cmd_explain(args) -> int:
                         f"{', '.join(arena.RULE_SET_NAMES)}")
     out = pathlib.Path(args.dir)
     summary, rows = explain.load_onsets(out, args.rules)
+    _out_dir(out)  # explain writes its figure beside the trial's files
+    if args.counterfactual and not 1 <= args.frames <= 900:
+        raise UserError(f"--frames must be in [1, 900], got {args.frames}")
     fired = _replay(out, summary, rows, args.frames) if args.counterfactual else None
     stats = explain.summarise(rows, fired)
     title = (f"{summary['model']}, {summary['robots']} robots, {summary['speed_cm_s']:g} cm/s, "
@@ -53,8 +67,6 @@ def _replay(out, summary, rows, frames_back):
     if not path.is_file():
         raise UserError(f"{str(path)!r} not found: --counterfactual needs the per-frame poses "
                         f"(run 'synvis arena' without --no-frames)")
-    if not 1 <= frames_back <= 900:
-        raise UserError(f"--frames must be in [1, 900], got {frames_back}")
     import pyarrow.parquet as pq
 
     table = pq.read_table(path, columns=["x", "y", "heading"])
@@ -63,6 +75,9 @@ def _replay(out, summary, rows, frames_back):
     onsets = [(int(r["frame"]), int(r["robot"])) for r in rows]
     from tqdm import tqdm
 
+    from runs.progress import announce_compile
+
+    announce_compile()
     with tqdm(total=frames_back, unit="frame", desc=f"replaying {len(onsets)} onsets",
               file=sys.stderr, disable=not sys.stderr.isatty()) as bar:
         fired = replay_onsets(replay_config(summary), poses, onsets, frames_back,
@@ -84,6 +99,7 @@ def _cmd_calibrate(args) -> int:
     from runs.parallel import executor, write_json_atomic
 
     _require("optuna", "calibrate")
+    _check_runner(args)
     if not 1 <= args.trials <= 100_000:
         raise UserError(f"--trials must be in [1, 100000], got {args.trials}")
     if not 0 <= args.seed < 2**31:
@@ -93,14 +109,25 @@ def _cmd_calibrate(args) -> int:
     except ValueError as error:
         raise UserError(str(error)) from None
     out = _out_dir(args.out)
+    from runs.progress import announce_compile
+
+    announce_compile()
     t0 = time.perf_counter()
+
     def progress(k):
         bar.update(k - bar.n)
         if bar.disable and k % calibrate.ROUND == 0:
             print(f"[{k}/{args.trials}] candidates evaluated", file=sys.stderr, flush=True)
 
-    with _bar(args.trials, "candidates") as bar, executor(args.workers, args.scheduler) as pool:
-        records = calibrate.search(args.trials, args.seed, spec, pool, progress=progress)
+    stopped = None
+    with _bar(args.trials, "candidates") as bar:
+        try:
+            with executor(args.workers, args.scheduler) as pool:
+                records = calibrate.search(args.trials, args.seed, spec, pool, progress=progress)
+        except Interrupted as stop:
+            stopped, records = stop, getattr(stop, "records", [])
+    if not records:
+        raise stopped or UserError("no candidate was evaluated")
     names = claim_names(spec)
     write_json_atomic(out / "candidates.json", records)
     files = calibrate_report.write_outputs(out, records, names, args.seed)
@@ -113,10 +140,9 @@ def _cmd_calibrate(args) -> int:
           f"({sum(literal[n][0] for n in names)} and "
           f"{sum(chosen['claims'][n][0] for n in names)} of {len(names)} checks)")
     print("wrote " + ", ".join(files.values()))
-    if len(records) < args.trials:
-        print(f"synvis: interrupted after {len(records)} of {args.trials} candidates",
-              file=sys.stderr)
-        return 130
+    if stopped is not None:
+        print(f"synvis: {stopped.message}; the report covers those", file=sys.stderr)
+        return stopped.exit_code
     return 0
 
 
@@ -129,6 +155,7 @@ def _cmd_sensitivity(args) -> int:
     from runs.table import MODELS
 
     _require("SALib", "sensitivity")
+    _check_runner(args)
     models = tuple(args.models or MODELS)
     for model in models:
         if model not in MODELS:
@@ -151,15 +178,9 @@ def _cmd_sensitivity(args) -> int:
 
 
 def _out_dir(path) -> pathlib.Path:
-    out = pathlib.Path(path)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".synvis-probe"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as error:
-        raise UserError(f"cannot write to --out {str(out)!r}: {error.strerror or error}") from None
-    return out
+    from runs.outputs import writable_dir
+
+    return writable_dir(path)
 
 
 def _bar(total, unit):

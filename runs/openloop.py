@@ -28,6 +28,7 @@ import arena
 import neural
 import render
 from runs.errors import UserError
+from runs.progress import announce_compile, bar
 from runs.trial import TrialConfig
 
 __all__ = [
@@ -53,6 +54,7 @@ ANGLES_DEG = tuple(range(-60, 61, 15))
 
 DEFAULT_SPEED_CM_S = 10.0
 MAX_SPEED_CM_S = 35.0  # the Colias top speed (paper Section III)
+MIN_SPEED_CM_S = 0.5  # a 50 cm course then takes 100 s; slower ones run for hours
 MAX_REPEATS = 1000
 _OPENLOOP, _ANGULAR = 1, 2  # keep the two experiments' random streams apart
 
@@ -157,8 +159,9 @@ class Course:
 
 
 def _check_speed(speed_cm_s) -> float:
-    if not _finite(speed_cm_s) or not 0 < speed_cm_s <= MAX_SPEED_CM_S:
-        raise ValueError(f"speed must be in (0, {MAX_SPEED_CM_S:g}] cm/s, got {speed_cm_s!r}")
+    if not _finite(speed_cm_s) or not MIN_SPEED_CM_S <= speed_cm_s <= MAX_SPEED_CM_S:
+        raise ValueError(f"speed must be in [{MIN_SPEED_CM_S:g}, {MAX_SPEED_CM_S:g}] cm/s, "
+                         f"got {speed_cm_s!r}")
     return float(speed_cm_s)
 
 
@@ -336,8 +339,13 @@ def openloop_grid(patterns=PATTERNS, speeds=GRID_SPEEDS_CM_S, repeats=10, seed=0
         _check_pattern(p)
     for s in speeds:
         _check_speed(s)
-    return {(p, float(s)): run_course(p, s, repeats, seed, model, scene, hook, vision)
-            for s in speeds for p in patterns}
+    courses = [(p, float(s)) for s in speeds for p in patterns]
+    out = {}
+    with bar(len(courses), "course") as shown:
+        for p, s in courses:
+            out[(p, s)] = run_course(p, s, repeats, seed, model, scene, hook, vision)
+            shown.update(1)
+    return out
 
 
 def angular_sweep(angles_deg=ANGLES_DEG, speed_cm_s=DEFAULT_SPEED_CM_S, repeats=10, seed=0,
@@ -353,8 +361,12 @@ def angular_sweep(angles_deg=ANGLES_DEG, speed_cm_s=DEFAULT_SPEED_CM_S, repeats=
     for a in angles_deg:
         if isinstance(a, bool) or not isinstance(a, (int, np.integer)) or not -90 < a < 90:
             raise ValueError(f"angles must be whole degrees in (-90, 90), got {a!r}")
-    return {int(a): _angular_course(scene, int(a), speed, repeats, seed, params, hook)
-            for a in angles_deg}
+    out = {}
+    with bar(len(angles_deg), "course") as shown:
+        for a in angles_deg:
+            out[int(a)] = _angular_course(scene, int(a), speed, repeats, seed, params, hook)
+            shown.update(1)
+    return out
 
 
 # ---------------------------------------------------------------- files
@@ -401,6 +413,11 @@ def _checked_args(args) -> Scene:
     _vision_params(args.model, Scene().fps, _profile_vision(args))
     if not _finite(args.stop_gap) or not 0 <= args.stop_gap < 40:
         raise ValueError(f"stop gap must be in [0, 40) cm, got {args.stop_gap!r}")
+    from runs.outputs import writable_dir, writable_file
+
+    if args.rerun:
+        writable_file(args.rerun, "--rerun", (".rrd",))
+    writable_dir(args.out)
     return Scene(near_gap_m=args.stop_gap / 100.0)
 
 
@@ -463,7 +480,7 @@ def _cmd_openloop(args) -> int:
         scene = _checked_args(args)
     except ValueError as error:
         raise UserError(str(error)) from None
-    out.mkdir(parents=True, exist_ok=True)
+    announce_compile()
     names = _run_all(args, scene, out) if args.all else _run_single(args, scene, out)
     print(f"wrote {', '.join(str(out / n) for n in names)} "
           f"in {time.perf_counter() - t0:.1f} s")
@@ -479,6 +496,7 @@ def _cmd_angular(args) -> int:
         scene = _checked_args(args)
     except ValueError as error:
         raise UserError(str(error)) from None
+    announce_compile()
     with _recorder(args, scene) as hook:
         sweep = angular_sweep(ANGLES_DEG, args.speed, args.repeats, args.seed, args.model,
                               scene, hook, _profile_vision(args))

@@ -15,29 +15,15 @@ import json
 import os
 import pathlib
 import sys
-import tempfile
 
 from runs.errors import UserError
+from runs.outputs import write_json_atomic
+from runs.progress import announce_compile
+from runs.stopping import Interrupted, stop_workers, worker_init
 from runs.trial import TrialConfig, run_trial
 
-__all__ = ["executor", "run_one", "run_trials", "trial_path", "write_json_atomic"]
-
-
-def write_json_atomic(path, data) -> None:
-    """Write JSON so that a reader sees either the old file or the whole new one."""
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as handle:
-            json.dump(data, handle, indent=1, sort_keys=True)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+__all__ = ["check_scheduler", "executor", "read_trial", "run_one", "run_trials", "trial_path",
+           "write_json_atomic"]
 
 
 def run_one(config: dict) -> dict:
@@ -52,29 +38,79 @@ def trial_path(out_dir, config: TrialConfig) -> pathlib.Path:
     return pathlib.Path(out_dir) / "trials" / f"{config.key}.json"
 
 
+def read_trial(path: pathlib.Path) -> dict | None:
+    """A finished trial's summary, or None (with a warning naming the file) when
+    the file is empty or damaged: the trial is then computed again."""
+    try:
+        summary = json.loads(path.read_text())
+        if isinstance(summary, dict) and "counts" in summary:
+            return summary
+        reason = "not a trial summary"
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        reason = str(error) or type(error).__name__
+    print(f"synvis: warning: {path}: unreadable trial file ({reason}); running that trial "
+          f"again", file=sys.stderr, flush=True)
+    return None
+
+
+def check_scheduler(scheduler: str) -> None:
+    """A one-line error for an address Dask cannot parse, before any work."""
+    bad = UserError(f"--scheduler must be an address like tcp://host:8786, got {scheduler!r}")
+    if not isinstance(scheduler, str) or "://" not in scheduler:
+        raise bad
+    scheme, rest = scheduler.split("://", 1)
+    if scheme == "inproc":  # a cluster inside this process (tests, notebooks)
+        return
+    host, _, port = rest.rpartition(":")
+    if scheme not in ("tcp", "tls", "ws", "wss", "ucx") or not host or not port.isdigit() \
+            or not 0 < int(port) < 65536:
+        raise bad
+
+
+@contextlib.contextmanager
+def _dask_executor(scheduler: str):
+    try:
+        from distributed import Client
+    except ImportError:
+        raise UserError("--scheduler needs dask distributed: "
+                        "python -m pip install -e '.[distributed]'") from None
+    check_scheduler(scheduler)
+    try:
+        client = Client(scheduler, timeout="10s")
+    except (OSError, TimeoutError, ValueError) as error:
+        raise UserError(f"cannot reach the Dask scheduler {scheduler!r}: {error}") from None
+    pool = client.get_executor()
+    try:
+        yield pool
+    except BaseException:
+        pool.shutdown(wait=False)  # cancels every future still on the cluster
+        raise
+    finally:
+        client.close()
+
+
 @contextlib.contextmanager
 def executor(workers: int | None = None, scheduler: str | None = None):
-    """A concurrent.futures executor: Dask's when ``scheduler`` is an address."""
+    """A concurrent.futures executor: Dask's when ``scheduler`` is an address.
+
+    On any exception (Ctrl-C included) the local workers are stopped at once
+    rather than left to finish trials nobody will read."""
     if scheduler:
-        try:
-            from distributed import Client
-        except ImportError:
-            raise UserError("--scheduler needs dask distributed: "
-                            "python -m pip install -e '.[distributed]'") from None
-        try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as error:
-            raise UserError(f"cannot reach the Dask scheduler {scheduler!r}: {error}") from None
-        try:
-            yield client.get_executor()
-        finally:
-            client.close()
+        with _dask_executor(scheduler) as pool:
+            yield pool
         return
-    workers = workers or os.cpu_count() or 1
-    if workers < 1:
-        raise UserError(f"--workers must be >= 1, got {workers}")
-    with cf.ProcessPoolExecutor(max_workers=workers) as pool:
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if not isinstance(workers, int) or isinstance(workers, bool) or not 1 <= workers <= 1024:
+        raise UserError(f"--workers must be an int in [1, 1024], got {workers!r}")
+    pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=worker_init,
+                                  initargs=(os.getpid(),))
+    try:
         yield pool
+    except BaseException:
+        stop_workers(pool)
+        raise
+    pool.shutdown(wait=True)
 
 
 def _progress(total):
@@ -99,24 +135,31 @@ def run_trials(configs, out_dir, workers=None, scheduler=None, resume=False) -> 
     todo = []
     for config in {c.key: c for c in configs}.values():  # a repeated config runs once
         path = trial_path(out_dir, config)
-        if resume and path.is_file():
-            results[config.key] = json.loads(path.read_text())
-        else:
+        summary = read_trial(path) if resume and path.is_file() else None
+        if summary is None:
             todo.append(config)
+        else:
+            results[config.key] = summary
     with _progress(len(configs)) as bar:
         bar.update(len(configs) - len(todo))  # duplicates count as done
         if todo:
+            announce_compile()
             with executor(workers, scheduler) as pool:
                 # longest first, so that no worker is left with a long trial at the end
                 order = sorted(todo, key=lambda c: -c.robots * c.frames)
                 futures = {pool.submit(run_one, c.to_dict()): c for c in order}
-                for future in cf.as_completed(futures):
-                    config = futures[future]
-                    summary = future.result()
-                    write_json_atomic(trial_path(out_dir, config), summary)
-                    results[config.key] = summary
-                    bar.update(1)
-                    if bar.disable:
-                        print(f"[{len(results)}/{len(configs)}] {_line(summary)}",
-                              file=sys.stderr, flush=True)
+                try:
+                    for future in cf.as_completed(futures):
+                        config = futures[future]
+                        summary = future.result()
+                        write_json_atomic(trial_path(out_dir, config), summary)
+                        results[config.key] = summary
+                        bar.update(1)
+                        if bar.disable:
+                            print(f"[{len(results)}/{len(configs)}] {_line(summary)}",
+                                  file=sys.stderr, flush=True)
+                except Interrupted as stop:
+                    raise stop.with_message(
+                        f"interrupted after {len(results)} of {len(configs)} trials; "
+                        f"run again with --resume") from None
     return [results[c.key] for c in configs]

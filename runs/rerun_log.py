@@ -11,16 +11,28 @@ One ``rr.RecordingStream`` per trial, saved to a file, on the timelines
 ``arena/discs``                     Points2D: bodies no observer owns (open-loop stimuli)
 ``arena/headings``                  Arrows2D
 ``arena/wedges``                    LineStrips2D: each camera's field of view
-``robot/<i>/camera``                Image, 8-bit gray (every K-th frame)
+``robot/<i>/camera``                EncodedImage, PNG of the 8-bit gray view, lossless
+                                    (every K-th frame)
 ``robot/<i>/neurons/<N>``           Scalars: membrane potential of neuron N
 ``robot/<i>/neurons/<N>/threshold`` Scalars: its spiking threshold
 ``robot/<i>/spikes/<N>``            Scalars: spike count, on frames with spikes only
 ``robot/<i>/pattern``               Scalars: ``neural.Pattern`` code
 ``robot/<i>/state``                 Scalars: behaviour state (``arena.STATE_NAMES``)
-``robot/<r>/layers/<L>``            Image, float32, of the chosen robot (every K-th frame):
-                                    on, off, s_lgmd1, s_lgmd2, dsn
+``robot/<r>/layers/<L>``            EncodedImage, PNG of the chosen robot's map quantised
+                                    to 8 bits (every K-th frame): on, off, s_lgmd1,
+                                    s_lgmd2, dsn
+``robot/<r>/layers/<L>/scale``      Scalars: its value per gray level, on the same frames
+``robot/<r>/layers/<L>/offset``     Scalars: its value at gray 0, so value = offset + scale * g
 ``events``                          TextLog: avoidances with their cause, contacts, reflexes
 ==================================  ===========================================
+
+Layer maps are quantised per frame (``runs.rerun_images``): a map without
+negative values from 0 (black) to its maximum (255); ``dsn``, or any map with
+negative values, symmetrically, 0 at 128 and max|value| 127 levels from it.
+
+``window=(start, end)`` (``--rerun-window``, simulated seconds) records only
+the frames with ``start <= frame / fps < end`` (images still on frames 0, K,
+2K, ...); the static entities are always recorded.
 
 The viewer's 2D y axis points down, so the arena is logged with y negated
 (metres): north stays up, as in ``render.topdown``.
@@ -43,6 +55,7 @@ import rerun.blueprint as rrb
 import arena
 import neural
 import render
+from runs import rerun_images
 from runs.trial_video import STATE_COLORS_RGB
 
 __all__ = ["TrialLogger", "blueprint", "describe_event", "observer_for", "trial_observer"]
@@ -124,18 +137,33 @@ def _check_index(name, value, low=0):
     return int(value)
 
 
+def _check_window(name, window):
+    """``window`` as (start, end) floats, or None; ``name`` is what the message calls it."""
+    if window is None:
+        return None
+    try:  # a bool or a string is left out, so that it fails the unpacking
+        start, end = (float(v) for v in window if not isinstance(v, (bool, str)))
+    except (TypeError, ValueError):
+        start = end = math.nan
+    if not (math.isfinite(start) and not math.isnan(end) and 0 <= start < end):  # END may be inf
+        raise ValueError(f"{name} must be START:END in simulated seconds with "
+                         f"0 <= START < END, got {window!r}")
+    return start, end
+
+
 class TrialLogger:
     """Writes one trial to ``path`` (.rrd); ``close()`` finishes the file.
 
     Call :meth:`log_static` once, then :meth:`log_frame` for every frame in
     order. Scalars are logged every frame, images every ``every``-th
-    frame (frames ``0, K, 2K, ...``).
+    frame (frames ``0, K, 2K, ...``); with a ``window`` (start, end) of
+    simulated seconds, only the frames with ``start <= frame / fps < end``.
     """
 
     def __init__(self, path, robot: int = 0, every: int = 1, *, fps: float = 30.0,
                  camera: render.Camera | None = None, names=neural.NEURONS,
                  application_id: str = "synvis", recording_id: str | None = None,
-                 chunk_frames: int = 256):
+                 chunk_frames: int = 256, window: tuple[float, float] | None = None):
         self.path = pathlib.Path(path)
         if self.path.suffix.lower() != ".rrd":
             raise ValueError(f"rerun recording must be a .rrd file, got {str(path)!r}")
@@ -144,6 +172,7 @@ class TrialLogger:
         if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
             raise ValueError(f"fps must be a number > 0, got {fps!r}")
         self.fps = float(fps)
+        self.window = _check_window("window", window)
         self.camera = render.Camera() if camera is None else camera
         self.names = tuple(names)
         self.chunk_frames = _check_index("chunk_frames", chunk_frames, 1)
@@ -153,16 +182,24 @@ class TrialLogger:
         self.rec.save(self.path, default_blueprint=blueprint(self.robot, self.names))
         self._n = None
         self._rows = self._empty_rows()
-        self._images = {}  # entity -> ([frames], [times], [arrays])
+        self._images = {}  # entity -> ([frames], [times], [PNG bytes])
+        self._scales = {}  # entity -> ([frames], [times], [values]): layer scales and offsets
         self._events = ([], [], [], [])  # frames, times, texts, levels
         self._thresholds = []  # (frame, time, values) where the thresholds change
         self._last_thresholds = None  # (frame, time, values) of the last frame
         self._closed = False
 
     # -- public API -----------------------------------------------------------------------
+    def in_window(self, frame: int) -> bool:
+        """Whether ``frame`` is recorded at all."""
+        if self.window is None:
+            return True
+        start, end = self.window
+        return start <= frame / self.fps < end
+
     def wants_images(self, frame: int) -> bool:
         """Whether ``frame`` logs images (cameras and layers)."""
-        return frame % self.every == 0
+        return frame % self.every == 0 and self.in_window(frame)
 
     def log_static(self, walls, config: dict) -> None:
         """The walls (k, 4) ``x0, y0, x1, y1`` (m) and the config (a JSON-able dict)."""
@@ -194,6 +231,8 @@ class TrialLogger:
             self._start(n, discs, own, with_states=states is not None)
         elif n != self._n:
             raise ValueError(f"poses must have {self._n} rows, as on the first frame, got {n}")
+        if not self.in_window(frame):
+            return
         rows = self._rows
         rows["frame"].append(int(frame))
         rows["time"].append(float(sim_time_s))
@@ -211,10 +250,9 @@ class TrialLogger:
             views = np.asarray(views)
             for i in range(n):
                 self._add_image(f"robot/{i}/camera", frame, sim_time_s, views[i])
-            if layers is not None:
-                for name, plane in layers.items():
-                    self._add_image(f"robot/{self.robot}/layers/{name}", frame, sim_time_s,
-                                    np.asarray(plane, np.float32))
+            for name, plane in (layers or {}).items():
+                self._add_layer(f"robot/{self.robot}/layers/{name}", frame, sim_time_s, plane,
+                                name in rerun_images.SIGNED_LAYERS)
         if len(rows["frame"]) >= self.chunk_frames:
             self._flush()
 
@@ -282,17 +320,18 @@ class TrialLogger:
                         static=True)
 
     def _add_image(self, entity, frame, t, image):
+        # PNG: lossless, and noise-free maps shrink several times over
         if entity not in self._images:
-            height, width = image.shape[:2]
-            datatype = "U8" if image.dtype == np.uint8 else "F32"
-            fmt = rr.components.ImageFormat(width=width, height=height, color_model="L",
-                                            channel_datatype=datatype)
-            self.rec.log(entity, rr.Image.from_fields(format=fmt), static=True)
+            self.rec.log(entity, rr.EncodedImage.from_fields(media_type=rerun_images.MEDIA_TYPE),
+                         static=True)
             self._images[entity] = ([], [], [])
-        frames, times, arrays = self._images[entity]
-        frames.append(int(frame))
-        times.append(float(t))
-        arrays.append(np.array(image, dtype=np.uint8 if image.dtype == np.uint8 else np.float32))
+        _append(self._images[entity], frame, t, rerun_images.encode_png(image))
+
+    def _add_layer(self, entity, frame, t, plane, signed):
+        codes, scale, offset = rerun_images.quantise(plane, signed)
+        self._add_image(entity, frame, t, codes)
+        for key, value in (("scale", scale), ("offset", offset)):
+            _append(self._scales.setdefault(f"{entity}/{key}", ([], [], [])), frame, t, value)
 
     def _add_thresholds(self, frame, t, thresholds):
         # a constant threshold needs only its first and last points (see close)
@@ -305,7 +344,9 @@ class TrialLogger:
         self.log_text(int(event[0]), *describe_event(tuple(event)))
 
     def log_text(self, frame: int, text: str, level: str = "INFO") -> None:
-        """A line of the ``events`` log at ``frame``."""
+        """A line of the ``events`` log at ``frame`` (dropped outside the window)."""
+        if not self.in_window(frame):
+            return
         frames, times, texts, levels = self._events
         frames.append(int(frame))
         times.append(frame / self.fps)
@@ -322,13 +363,15 @@ class TrialLogger:
         rows = self._rows
         if rows["frame"]:
             self._send_rows(rows)
-        for entity, (frames, times, arrays) in self._images.items():
+        for entity, (frames, times, blobs) in self._images.items():
             if frames:
-                stack = np.stack(arrays)
-                buffer = stack.reshape(len(frames), -1).view(np.uint8)
-                self._send(entity, frames, times, rr.Image.columns(buffer=buffer))
-                for column in (frames, times, arrays):
-                    column.clear()
+                self._send(entity, frames, times, rr.EncodedImage.columns(blob=blobs))
+        for entity, (frames, times, values) in self._scales.items():
+            if frames:
+                self._send(entity, frames, times, rr.Scalars.columns(scalars=values))
+        for buffer in (*self._images.values(), *self._scales.values()):
+            for column in buffer:
+                column.clear()
         self._send_thresholds()
         frames, times, texts, levels = self._events
         if frames:
@@ -409,6 +452,13 @@ class TrialLogger:
             ).partition([self._others.size] * count))
 
 
+def _append(columns, frame, t, value):
+    frames, times, values = columns
+    frames.append(int(frame))
+    times.append(float(t))
+    values.append(value)
+
+
 def _flip(xy):
     """Arena metres to the viewer's 2D frame (y down): negate y."""
     out = np.array(xy, np.float64)
@@ -447,8 +497,12 @@ def observer_for(logger: TrialLogger) -> _TrialObserver:
     return _TrialObserver(logger)
 
 
-def trial_observer(path, config, robot: int = 0, every: int = 1) -> _TrialObserver:
-    """The ``--rerun`` observer of a trial of ``config`` (checks robot and K first).
+def trial_observer(path, config, robot: int = 0, every: int = 1,
+                   window: tuple[float, float] | None = None) -> _TrialObserver:
+    """The ``--rerun`` observer of a trial of ``config`` (checks robot, K and window first).
+
+    ``window`` (start, end), simulated seconds, records only that slice of
+    the trial (``--rerun-window START:END``); the static entities always.
 
     Run the trial with ``layers_of=robot`` so that frame 0 carries layer maps
     too; the observer then asks for them only on the frames that log images.
@@ -458,8 +512,9 @@ def trial_observer(path, config, robot: int = 0, every: int = 1) -> _TrialObserv
                          f"got {robot!r}")
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ValueError(f"--rerun-every must be an int >= 1, got {every!r}")
+    window = _check_window("--rerun-window", window)
     logger = TrialLogger(path, robot=robot, every=every, fps=config.fps,
-                         camera=render.Camera(noise_std=config.camera_noise))
+                         camera=render.Camera(noise_std=config.camera_noise), window=window)
     return observer_for(logger)
 
 

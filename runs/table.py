@@ -190,7 +190,10 @@ def _plot(rows, path) -> None:
 
 CSV_COUNTS = ("CwR", "CwP", "ALR", "ATR", "AP", "AN", "HwR", "HwP", "reflex")
 CSV_COLUMNS = ("model", "robots", "speed_cm_s", "seeds", "minutes", *CSV_COUNTS,
-               "sr1", "sr1_low", "sr1_high", "sr2", "sr2_low", "sr2_high", "wall_seconds")
+               "sr1", "sr1_low", "sr1_high", "sr2", "sr2_low", "sr2_high")
+#: timing.csv: how long the rows took, apart, so that the results of two
+#: identical runs are identical files.
+TIMING_COLUMNS = ("model", "robots", "speed_cm_s", "seeds", "minutes", "wall_seconds")
 
 
 def _sorted(rows):
@@ -208,14 +211,15 @@ def _write_csv(path, rows, columns) -> None:
 
 
 def write_table(rows, out_dir, by_rules=None) -> dict:
-    """table.csv, table.md and table.png of ``rows`` (the first rule set); with
+    """table.csv, table.md, table.png and timing.csv of ``rows`` (the first rule set); with
     ``by_rules`` ({rule set: rows}), also table_rules.csv with every rule set."""
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = _sorted(rows)
     by_rules = {name: _sorted(r) for name, r in (by_rules or {}).items()}
     _write_csv(out_dir / "table.csv", rows, CSV_COLUMNS)
-    files = {"csv": str(out_dir / "table.csv")}
+    _write_csv(out_dir / "timing.csv", rows, TIMING_COLUMNS)
+    files = {"csv": str(out_dir / "table.csv"), "timing_csv": str(out_dir / "timing.csv")}
     if by_rules:
         every = [r for name in by_rules for r in by_rules[name]]
         _write_csv(out_dir / "table_rules.csv", every, ("rules", *CSV_COLUMNS))

@@ -3,59 +3,106 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
+import itertools
+import json
+import math
+import os
 import pathlib
+import sys
 
 import numpy as np
 
 import neural
 from runs.errors import UserError
 from runs.plots import plot_potentials
+from runs.progress import announce_compile
 
-__all__ = ["read_gray_video", "run_video", "write_gray_video", "write_neuron_csv"]
+__all__ = ["VideoSource", "open_video", "read_gray_video", "run_video", "write_gray_video",
+           "write_neuron_csv"]
 
-COLUMNS = ("frame", "LGMD1", "LGMD2", "DSN-R", "DSN-L",
+COLUMNS = ("frame", "time_s", "LGMD1", "LGMD2", "DSN-R", "DSN-L",
            "spikes_LGMD1", "spikes_LGMD2", "spikes_DSN-R", "spikes_DSN-L",
            "pattern", "collision")
 
 
-def read_gray_video(path, size=(99, 72), native=False) -> np.ndarray:
-    """All frames of a video as (frames, H, W) uint8 gray; size is (width, height)."""
+def _cv2():
+    """OpenCV with FFmpeg's own log lines silenced (a damaged file gets one warning of ours)."""
+    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+    os.environ.setdefault("OPENCV_LOG_LEVEL", "ERROR")
     import cv2
 
-    path = pathlib.Path(path)
-    if not path.is_file():
-        raise UserError(f"video file not found: {str(path)!r}")
-    capture = cv2.VideoCapture(str(path))
-    frames = []
-    try:
+    return cv2
+
+
+class VideoSource:
+    """A video's gray frames, one at a time (memory flat in the video's length)."""
+
+    def __init__(self, path, size=(99, 72), native=False):
+        cv2 = _cv2()
+        self.path = pathlib.Path(path)
+        if not self.path.is_file():
+            raise UserError(f"video file not found: {str(self.path)!r}")
+        self._capture = cv2.VideoCapture(str(self.path))
+        if not self._capture.isOpened():
+            raise UserError(f"cannot read any frame from video {str(self.path)!r}")
+        fps = self._capture.get(cv2.CAP_PROP_FPS)
+        self.fps = float(fps) if math.isfinite(fps) and fps > 0 else None
+        count = self._capture.get(cv2.CAP_PROP_FRAME_COUNT)
+        self.announced = int(count) if math.isfinite(count) and count > 0 else None
+        self.size, self.native = size, native
+        self.read = 0
+
+    def __iter__(self):
+        cv2 = _cv2()
         while True:
-            ok, frame = capture.read()
+            ok, frame = self._capture.read()
             if not ok:
-                break
+                return
             gray = cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY) if frame.ndim == 3 else frame
-            if not native:
-                gray = cv2.resize(gray, size, interpolation=cv2.INTER_AREA)
-            frames.append(gray)
-    finally:
-        capture.release()
+            if not self.native:
+                gray = cv2.resize(gray, self.size, interpolation=cv2.INTER_AREA)
+            self.read += 1
+            yield np.ascontiguousarray(gray)
+
+    def close(self) -> None:
+        self._capture.release()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def open_video(path, size=(99, 72), native=False) -> VideoSource:
+    return VideoSource(path, size, native)
+
+
+def read_gray_video(path, size=(99, 72), native=False) -> np.ndarray:
+    """All frames of a video as (frames, H, W) uint8 gray; size is (width, height)."""
+    with open_video(path, size, native) as source:
+        frames = list(source)
     if not frames:
         raise UserError(f"cannot read any frame from video {str(path)!r}")
     return np.ascontiguousarray(np.stack(frames))
 
 
-def write_gray_video(path, frames: np.ndarray, fps=30.0) -> None:
-    """Write (frames, H, W) uint8 as a lossless FFV1 .avi (or mp4v .mp4), padded to even width."""
-    import cv2
-
+def write_gray_video(path, frames, fps=30.0) -> None:
+    """Write (frames, H, W) uint8 (an array or any iterable of frames) as a lossless
+    FFV1 .avi (or mp4v .mp4), padded to an even width."""
+    cv2 = _cv2()
     path = pathlib.Path(path)
+    frames = iter(frames)
+    first = next(frames)
     fourcc = "mp4v" if path.suffix.lower() == ".mp4" else "FFV1"
-    h, w = frames.shape[1:]
+    h, w = first.shape
     pad_w = w + (w % 2)
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), fps, (pad_w, h), False)
     if not writer.isOpened():
         raise UserError(f"cannot write video {str(path)!r}")
     try:
-        for frame in frames:
+        for frame in itertools.chain([first], frames):
             if pad_w != w:
                 frame = np.pad(frame, ((0, 0), (0, pad_w - w)), mode="edge")
             writer.write(np.ascontiguousarray(frame))
@@ -63,36 +110,75 @@ def write_gray_video(path, frames: np.ndarray, fps=30.0) -> None:
         writer.release()
 
 
-def write_neuron_csv(path, potentials, spikes, patterns, collisions) -> None:
+def write_neuron_csv(path, potentials, spikes, patterns, collisions, fps=30.0) -> None:
     with open(path, "w", newline="") as handle:
         out = csv.writer(handle)
         out.writerow(COLUMNS)
         for t in range(len(potentials)):
-            out.writerow([t, *(f"{v:.6f}" for v in potentials[t]), *spikes[t],
+            out.writerow([t, f"{t / fps:.6f}", *(f"{v:.6f}" for v in potentials[t]), *spikes[t],
                           neural.Pattern(patterns[t]).name, int(collisions[t])])
 
 
-def run_video(path, out_dir, params: neural.VisionParams | None = None, native=False) -> dict:
-    """Run one vision system over a video; write neurons.csv and neurons.png."""
+def _frame_rate(source: VideoSource, fps: float | None) -> tuple[float, str]:
+    """The rate the time constants use: --fps, else the file's own, else 30."""
+    if fps is not None:
+        return float(fps), "--fps"
+    if source.fps is not None:
+        return source.fps, "file"
+    return 30.0, "default (the file gives none)"
+
+
+def _progress(total, path):
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="frame", desc=pathlib.Path(path).name, file=sys.stderr,
+                disable=not sys.stderr.isatty())
+
+
+def run_video(path, out_dir, params: neural.VisionParams | None = None, native=False,
+              fps: float | None = None) -> dict:
+    """Run one vision system over a video, frame by frame; write neurons.csv,
+    neurons.json (the frame rate and its source, the frame counts) and neurons.png."""
     params = params or neural.VisionParams()
-    frames = read_gray_video(path, native=native)
     out_dir = pathlib.Path(out_dir)
+    with open_video(path, native=native) as source:
+        rate, rate_source = _frame_rate(source, fps)
+        params = dataclasses.replace(params, fps=rate)
+        vision, outs = None, []
+        announce_compile()
+        with _progress(source.announced, path) as bar:
+            for frame in source:
+                if vision is None:
+                    vision = neural.VisionSystem(params, n_robots=1, height=frame.shape[0],
+                                                 width=frame.shape[1])
+                o = vision.step(frame[None])
+                outs.append((o.potentials[0].copy(), o.spikes[0].copy(), int(o.pattern[0]),
+                             bool(o.collision[0])))
+                bar.update(1)
+        announced = source.announced
+    if not outs:
+        raise UserError(f"cannot read any frame from video {str(path)!r}")
+    if announced is not None and announced != len(outs):
+        print(f"synvis: warning: {path}: read {len(outs)} of the {announced} frames the file "
+              f"announces (damaged or cut short?)", file=sys.stderr)
+    potentials = np.array([o[0] for o in outs])
+    spikes = np.array([o[1] for o in outs])
+    patterns = np.array([o[2] for o in outs])
+    collisions = np.array([o[3] for o in outs])
+    h, w = vision.height, vision.width
     out_dir.mkdir(parents=True, exist_ok=True)
-    h, w = frames.shape[1:]
-    vision = neural.VisionSystem(params, n_robots=1, height=h, width=w)
-    outs = [vision.step(frame[None]) for frame in frames]
-    potentials = np.array([o.potentials[0] for o in outs])
-    spikes = np.array([o.spikes[0] for o in outs])
-    patterns = np.array([o.pattern[0] for o in outs])
-    collisions = np.array([o.collision[0] for o in outs])
-    write_neuron_csv(out_dir / "neurons.csv", potentials, spikes, patterns, collisions)
+    write_neuron_csv(out_dir / "neurons.csv", potentials, spikes, patterns, collisions, rate)
+    info = {"source": str(path), "frames": len(outs), "announced_frames": announced,
+            "fps": rate, "fps_source": rate_source, "size": [w, h], "model": params.model}
+    (out_dir / "neurons.json").write_text(json.dumps(info, indent=1))
     plot_potentials(out_dir / "neurons.png", potentials, spikes, params,
-                    title=f"{pathlib.Path(path).name} ({w} x {h}, {params.model})")
+                    title=f"{pathlib.Path(path).name} ({w} x {h}, {rate:g} fps, {params.model})",
+                    fps=rate)
     return {
-        "frames": len(frames),
-        "size": [w, h],
+        **info,
         "spikes": dict(zip(neural.NEURONS, spikes.sum(axis=0).tolist())),
         "collisions": int(collisions.sum()),
         "csv": str(out_dir / "neurons.csv"),
+        "json": str(out_dir / "neurons.json"),
         "png": str(out_dir / "neurons.png"),
     }

@@ -1,6 +1,8 @@
 """``synvis video`` and ``synvis demo`` end to end, and their one-line errors."""
 
 import csv
+import json
+import tracemalloc
 
 import numpy as np
 
@@ -18,7 +20,7 @@ def test_video_writes_csv_and_png(tmp_path):
     assert main([ "video", str(path), "--out", str(tmp_path / "out")]) == 0
     rows = list(csv.DictReader(open(tmp_path / "out" / "neurons.csv")))
     assert len(rows) == len(clip)
-    assert set(rows[0]) == {"frame", "LGMD1", "LGMD2", "DSN-R", "DSN-L", "spikes_LGMD1",
+    assert set(rows[0]) == {"frame", "time_s", "LGMD1", "LGMD2", "DSN-R", "DSN-L", "spikes_LGMD1",
                             "spikes_LGMD2", "spikes_DSN-R", "spikes_DSN-L", "pattern",
                             "collision"}
     patterns = {row["pattern"] for row in rows}
@@ -46,3 +48,57 @@ def test_video_errors_are_one_line(tmp_path, capsys):
     write_gray_video(path, make_clip("static"))
     assert main(["video", str(path), "--out", str(tmp_path), "--model", "lgmd3"]) == 2
     assert "lgmd3" in capsys.readouterr().err
+
+
+def test_video_uses_the_files_frame_rate_or_fps(tmp_path):
+    clip = make_clip("looming", 20.0)
+    path = tmp_path / "c25.avi"
+    write_gray_video(path, clip, fps=25.0)
+    assert main(["video", str(path), "--out", str(tmp_path / "a")]) == 0
+    info = json.loads((tmp_path / "a" / "neurons.json").read_text())
+    assert (info["fps"], info["fps_source"], info["frames"]) == (25.0, "file", len(clip))
+    rows = list(csv.DictReader(open(tmp_path / "a" / "neurons.csv")))
+    assert float(rows[-1]["time_s"]) == (len(clip) - 1) / 25.0
+    assert main(["video", str(path), "--out", str(tmp_path / "b"), "--fps", "30"]) == 0
+    info = json.loads((tmp_path / "b" / "neurons.json").read_text())
+    assert (info["fps"], info["fps_source"]) == (30.0, "--fps")
+    # the time constants follow the rate: the two runs see different dynamics
+    a = open(tmp_path / "a" / "neurons.csv").read().splitlines()[1:]
+    b = open(tmp_path / "b" / "neurons.csv").read().splitlines()[1:]
+    assert [r.split(",")[2:] for r in a] != [r.split(",")[2:] for r in b]
+
+
+def _peak_bytes(path, out):
+    tracemalloc.start()
+    try:
+        assert main(["video", str(path), "--out", str(out), "--native"]) == 0
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_video_frames_are_streamed(tmp_path):
+    frame = make_clip("right", 20.0, height=120, width=160)
+    short, long = tmp_path / "short.avi", tmp_path / "long.avi"
+    write_gray_video(short, (frame[i % len(frame)] for i in range(60)))
+    write_gray_video(long, (frame[i % len(frame)] for i in range(1200)))
+    small, large = _peak_bytes(short, tmp_path / "s"), _peak_bytes(long, tmp_path / "l")
+    # 1,140 more frames of 160 x 120 would be 21 MB if they were held
+    assert large - small < 2_000_000, (small, large)
+
+
+def test_damaged_video_is_a_warning(tmp_path, capsys):
+    clip = np.concatenate([make_clip("looming", 20.0)] * 2)
+    path = tmp_path / "d.mp4"
+    write_gray_video(path, clip)
+    data = bytearray(path.read_bytes())
+    third = len(data) // 3
+    data[third:third + 4000] = np.random.default_rng(0).integers(0, 256, 4000, np.uint8).tobytes()
+    path.write_bytes(bytes(data))
+    assert main(["video", str(path), "--out", str(tmp_path / "o")]) == 0
+    err = capsys.readouterr().err
+    warnings = [line for line in err.splitlines() if "warning" in line]
+    assert len(warnings) == 1 and f"of the {len(clip)} frames" in warnings[0], err
+    assert err.count("\n") == 1  # FFmpeg's own complaints are silenced
+    info = json.loads((tmp_path / "o" / "neurons.json").read_text())
+    assert info["frames"] < info["announced_frames"] == len(clip)

@@ -82,6 +82,23 @@ def test_bad_layer_params_name_the_field():
         neural.LgmdParams(theta_on="1")
 
 
+@pytest.mark.parametrize("layer, field, value", [
+    ("retina", "persistence_frames", 2.5), ("medulla", "correlator_spacing_px", 1.5),
+    ("medulla", "correlator_count", 3.0), ("recognition", "window_frames", 4.0),
+    ("recognition", "collision_spikes", True), ("dsn", "delta_c", 1.0),
+])
+def test_integer_fields_and_delta_c_are_checked(layer, field, value):
+    with pytest.raises(ValueError, match=f"{layer}.{field}"):
+        neural.with_overrides(neural.VisionParams(), {f"{layer}.{field}": value})
+
+
+def test_override_errors_name_the_path_written():
+    with pytest.raises(ValueError, match=r"^lgmd1\.k_sig must"):
+        neural.with_overrides(neural.VisionParams(), {"lgmd1.k_sig": -1.0})
+    with pytest.raises(ValueError, match=r"^lgmd2\.k_sp must"):
+        neural.with_overrides(neural.VisionParams(), {"lgmd2.k_sp": 99.0})
+
+
 def test_overrides():
     p = neural.with_overrides(neural.VisionParams(), {"lgmd1.k_sig": 0.4, "model": "lgmd2"})
     assert p.lgmd1.k_sig == 0.4 and p.model == "lgmd2"
@@ -96,6 +113,8 @@ def test_overrides():
     (np.zeros((3, 72, 98), np.uint8), "shape"),
     (np.zeros((3, 72, 99), np.int32), "dtype"),
     (np.full((3, 72, 99), np.nan), "finite"),
+    (np.full((3, 72, 99), 255.5), "255"),
+    (np.full((3, 72, 99), -0.5, np.float32), "255"),
 ])
 def test_bad_frames(frames, match):
     vision = neural.VisionSystem(neural.VisionParams(), n_robots=3)

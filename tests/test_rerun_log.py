@@ -1,8 +1,10 @@
 """Rerun recordings of trials, read back with ``rerun.chunk.RrdReader``."""
 
+import os
 import subprocess
 import sys
 
+import cv2
 import numpy as np
 import pytest
 
@@ -12,6 +14,7 @@ from rerun.chunk import RrdReader  # noqa: E402
 
 import neural  # noqa: E402
 from runs import rerun_log  # noqa: E402
+from runs.cli import main  # noqa: E402
 from runs.trial import TrialConfig, run_trial  # noqa: E402
 
 CONFIG = TrialConfig(minutes=0.1, robots=3, speed_cm_s=10.0, seed=3)
@@ -43,15 +46,28 @@ def series(data, entity, component="Scalars:scalars"):
     return frames, values
 
 
-def images(data, entity, dtype=np.uint8):
-    """{frame: (H, W) array} of an image entity."""
-    fmt = next(c["Image:format"].as_py()[0] for f, c in data[entity] if "Image:format" in c)
+def images(data, entity):
+    """{frame: (H, W) uint8 array} of an entity of PNG-encoded images, decoded here."""
+    media = [c["EncodedImage:media_type"].as_py()[0] for f, c in data[entity]
+             if "EncodedImage:media_type" in c]
+    assert media == ["image/png"], media
     out = {}
     for frame, columns in data[entity]:
-        if frame is not None and "Image:buffer" in columns:
-            raw = np.asarray(columns["Image:buffer"].as_py()[0], np.uint8)
-            out[frame] = raw.view(dtype).reshape(fmt["height"], fmt["width"])
+        if frame is not None and "EncodedImage:blob" in columns:
+            blob = np.frombuffer(bytes(columns["EncodedImage:blob"].as_py()[0]), np.uint8)
+            assert blob[:8].tobytes() == b"\x89PNG\r\n\x1a\n"
+            image = cv2.imdecode(blob, cv2.IMREAD_UNCHANGED)
+            assert image is not None and image.dtype == np.uint8 and image.ndim == 2
+            out[frame] = image
     return out
+
+
+def record(path, config, robot=0, **kwargs):
+    """``config`` run with a rerun observer on ``path``; the trial's result."""
+    observer = rerun_log.trial_observer(path, config, robot=robot, **kwargs)
+    result = run_trial(config, records=True, observer=observer, layers_of=robot)
+    observer.close()
+    return result
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +102,8 @@ def test_entity_paths(logged):
         expected |= {f"robot/{i}/camera", f"robot/{i}/pattern", f"robot/{i}/state"}
         for name in neural.NEURONS:
             expected |= {f"robot/{i}/neurons/{name}", f"robot/{i}/neurons/{name}/threshold"}
-    expected |= {f"robot/{ROBOT}/layers/{name}" for name in neural.kernels.LAYER_NAMES}
+    expected |= {f"robot/{ROBOT}/layers/{name}{part}" for name in neural.kernels.LAYER_NAMES
+                 for part in ("", "/scale", "/offset")}
     assert expected <= set(data), sorted(expected - set(data))
     assert not any(p.startswith("robot/0/layers") for p in data)
 
@@ -135,12 +152,32 @@ def test_arena_shows_the_poses_the_views_were_rendered_from(logged):
 
 
 def test_layer_maps_of_the_chosen_robot(logged):
+    """8-bit maps, dequantised within half a level of the float maps, on a full-range scale."""
     _, data, _, seen = logged
+    signed_seen = False
     for name in neural.kernels.LAYER_NAMES:
-        maps = images(data, f"robot/{ROBOT}/layers/{name}", np.float32)
+        entity = f"robot/{ROBOT}/layers/{name}"
+        maps = images(data, entity)
         assert sorted(maps) == sorted(seen["layers"])
-        for f, image in maps.items():
-            np.testing.assert_array_equal(image, seen["layers"][f][name])
+        frames, scales = series(data, f"{entity}/scale")
+        assert list(frames) == sorted(maps)
+        frames, offsets = series(data, f"{entity}/offset")
+        assert list(frames) == sorted(maps)
+        for f, scale, offset in zip(frames, scales, offsets):
+            truth = seen["layers"][f][name].astype(np.float64)
+            codes = maps[f].astype(np.float64)
+            assert codes.shape == truth.shape
+            np.testing.assert_allclose(offset + scale * codes, truth, rtol=0,
+                                       atol=0.5 * scale * (1 + 1e-9) + 1e-12)
+            top = np.abs(truth).max()
+            signed = name == "dsn" or truth.min() < 0
+            signed_seen |= signed and top > 0
+            # the scale spans the map: the largest magnitude is the last gray level
+            assert scale == pytest.approx(top / (127 if signed else 255), rel=1e-9)
+            assert offset == pytest.approx(-128 * scale if signed else 0.0, abs=1e-300)
+            if top > 0:
+                assert np.abs(codes - (128 if signed else 0)).max() == (127 if signed else 255)
+    assert signed_seen, "the test trial should have a signed map"
 
 
 def test_one_log_entry_per_counted_event(logged):
@@ -187,6 +224,12 @@ def test_generic_api_for_open_loop_scenes(tmp_path):
     (dict(path="x.txt"), "x.txt"),
     (dict(robot=3), "--rerun-robot"),
     (dict(every=0), "--rerun-every"),
+    (dict(window=(2.0, 1.0)), r"--rerun-window.*\(2\.0, 1\.0\)"),
+    (dict(window=(-1, 2)), r"--rerun-window.*\(-1, 2\)"),
+    (dict(window=(1.0, 1.0)), "--rerun-window"),
+    (dict(window=(0.0, float("nan"))), "--rerun-window"),
+    (dict(window=(1.0,)), "--rerun-window"),
+    (dict(window="1:2"), "--rerun-window"),
 ])
 def test_bad_input_is_a_clear_error(tmp_path, kwargs, needle):
     kwargs = {"path": tmp_path / "x.rrd", **kwargs}
@@ -220,3 +263,54 @@ def test_openloop_recording_holds_repeat_0_of_each_course(tmp_path):
     assert sorted(images(data, "robot/0/camera")) == list(range(0, n, 3))
     texts = [c["TextLog:text"].as_py()[0] for _, c in data["events"] if "TextLog:text" in c]
     assert any("course: right, 15 cm/s" in t for t in texts)
+
+
+def test_four_robots_every_frame_take_at_most_40_kb_a_frame(tmp_path):
+    path = tmp_path / "size.rrd"
+    config = TrialConfig(minutes=3.0 / 60, robots=4, speed_cm_s=10.0, seed=3)
+    result = record(path, config, robot=0, every=1)
+    assert result.frames == 90
+    data = read_rrd(path)
+    assert sorted(images(data, "robot/3/camera")) == list(range(90))
+    assert sorted(images(data, "robot/0/layers/dsn")) == list(range(90))
+    assert os.path.getsize(path) / result.frames <= 40_000
+
+
+def test_window_records_only_its_frames(tmp_path):
+    """(1.0, 2.0) s at 30 fps: frames 30..59; images still on frames 0, K, 2K, ..."""
+    path = tmp_path / "window.rrd"
+    config = TrialConfig(minutes=3.0 / 60, robots=3, speed_cm_s=10.0, seed=3)
+    full = record(path, config, robot=1, every=4, window=(1.0, 2.0))
+    assert full.frames == 90
+    data = read_rrd(path)
+    window = list(range(30, 60))
+    temporal = {f for rows in data.values() for f, _ in rows if f is not None}
+    assert min(temporal) == 30 and max(temporal) == 59
+    for i in range(config.robots):
+        frames, values = series(data, f"robot/{i}/neurons/{neural.NEURONS[0]}")
+        assert list(frames) == window
+        np.testing.assert_array_equal(values.astype(np.float32),
+                                      full.records["potentials"][30:60, i, 0])
+        frames, _ = series(data, f"robot/{i}/neurons/{neural.NEURONS[0]}/threshold")
+        assert frames[0] == 30 and frames[-1] == 59
+        assert sorted(images(data, f"robot/{i}/camera")) == list(range(32, 60, 4))
+    rows = [f for f, c in data["arena/robots"] if f is not None and "Points2D:positions" in c]
+    assert rows == window
+    assert sorted(images(data, "robot/1/layers/on")) == list(range(32, 60, 4))
+    events = sorted(f for f, c in data.get("events", []) if "TextLog:text" in c)
+    assert events == sorted(e[0] for e in full.events if 30 <= e[0] < 60)
+    assert 0 < len(events) < len(full.events), "the trial should have events in and out"
+    assert data["config"][0][0] is None and all(f is None for f, _ in data["arena/walls"])
+
+
+def test_rerun_window_flag(tmp_path):
+    path = tmp_path / "w.rrd"
+    assert main(["arena", "--minutes", "0.05", "--out", str(tmp_path / "a"), "--rerun", str(path),
+                 "--rerun-window", "1:2", "--no-frames"]) == 0
+    temporal = {f for rows in read_rrd(path).values() for f, _ in rows if f is not None}
+    assert min(temporal) == 30 and max(temporal) == 59
+    assert main(["arena", "--minutes", "0.05", "--out", str(tmp_path / "b"), "--rerun",
+                 str(tmp_path / "open.rrd"), "--rerun-window", "2:", "--no-frames"]) == 0
+    temporal = {f for rows in read_rrd(tmp_path / "open.rrd").values() for f, _ in rows
+                if f is not None}
+    assert min(temporal) == 60 and max(temporal) == 89

@@ -83,7 +83,7 @@ def test_arena_command_with_rerun_and_video(tmp_path, capsys):
     assert (tmp_path / "o" / "summary.json").exists()
     assert len(read_video(mp4)) == 90
     data = read_rrd(rrd)
-    assert sorted(images(data, "robot/1/layers/dsn", np.float32)) == list(range(0, 90, 10))
+    assert sorted(images(data, "robot/1/layers/dsn")) == list(range(0, 90, 10))
     assert sorted(images(data, "robot/0/camera")) == list(range(0, 90, 10))
 
 

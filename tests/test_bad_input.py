@@ -1,0 +1,113 @@
+"""Every bad value is one line naming the key and the value, exit 2, before any work,
+whether it came from a flag or from a --config file."""
+
+import json
+import pathlib
+
+import pytest
+
+from runs.cli import main
+
+UNWRITABLE = "/proc/synvis-test"  # even root cannot make a folder here
+
+
+def _toml(tmp_path, text):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    return str(path)
+
+
+CASES = [
+    # (argv, a needle the one line must hold); {tmp} is the test's folder, {file} a plain file
+    (["table", "--out", "{file}"], "is a file"),
+    (["table", "--out", "{file}/sub"], "{file}/sub"),
+    (["table", "--out", UNWRITABLE], UNWRITABLE),
+    (["arena", "--out", UNWRITABLE, "--minutes", "0.05"], UNWRITABLE),
+    (["arena", "--out", "{tmp}/a", "--minutes", "0.05", "--rerun", UNWRITABLE + "/x.rrd"],
+     "--rerun"),
+    (["arena", "--out", "{tmp}/a", "--minutes", "0.05", "--rerun", "{tmp}/x.txt"], "x.txt"),
+    (["arena", "--out", "{tmp}/a", "--minutes", "0.05", "--video", UNWRITABLE + "/x.mp4"],
+     "--video"),
+    (["demo", "--out", "{file}"], "is a file"),
+    (["openloop", "--pattern", "looming", "--out", UNWRITABLE], UNWRITABLE),
+    (["angular", "--out", "{tmp}/o", "--rerun", UNWRITABLE + "/x.rrd"], "--rerun"),
+    (["sensitivity", "--out", UNWRITABLE], UNWRITABLE),
+    (["calibrate", "--out", UNWRITABLE, "--trials", "1"], UNWRITABLE),
+    (["bench", "neural", "--json", UNWRITABLE + "/b.json"], "--json"),
+    (["table", "--out", "{tmp}/t", "--config", "robots = 7"], "robot_counts"),
+    (["table", "--out", "{tmp}/t", "--config", "speed_cm_s = 10"], "speeds"),
+    (["table", "--out", "{tmp}/t", "--config", "seed = 5"], "first_seed"),
+    (["table", "--out", "{tmp}/t", "--config", 'model = "lgmd2"'], "models"),
+    (["table", "--out", "{tmp}/t", "--config", 'speeds = "fast"'], "'fast'"),
+    (["table", "--out", "{tmp}/t", "--config", 'workers = "two"'], "'two'"),
+    (["table", "--out", "{tmp}/t", "--config", 'models = "lgmd2"'], "'lgmd2'"),
+    (["table", "--out", "{tmp}/t", "--config", "seeds = 0"], "seeds"),
+    (["arena", "--out", "{tmp}/a", "--config", 'robots = "four"'], "'four'"),
+    (["table", "--out", "{tmp}/t", "--robot-counts", "1000"], "1000"),
+    (["table", "--out", "{tmp}/t", "--robot-counts", "0"], "robot_counts"),
+    (["table", "--out", "{tmp}/t", "--speeds", "-3"], "-3"),
+    (["table", "--out", "{tmp}/t", "--workers", "0"], "workers"),
+    (["table", "--out", "{tmp}/t", "--scheduler", "notanaddress"], "notanaddress"),
+    (["sensitivity", "--out", "{tmp}/s", "--workers", "0"], "workers"),
+    (["calibrate", "--out", "{tmp}/c", "--scheduler", "nowhere"], "nowhere"),
+    (["bench", "loop", "--frames", "0"], "--frames"),
+    (["bench", "neural", "--seconds", "0"], "--seconds"),
+    (["openloop", "--pattern", "looming", "--speed", "0.001", "--out", "{tmp}/o"], "0.001"),
+    (["arena", "--out", "{tmp}/a", "--config", '[vision]\n"lgmd1.k_sig" = -1'], "lgmd1.k_sig"),
+    (["arena", "--out", "{tmp}/a", "--config",
+      '[vision]\n"medulla.correlator_spacing_px" = 1.5'], "1.5"),
+    (["table", "--out", "{tmp}/t", "--config", '[vision]\n"recognition.window_frames" = 4.0'],
+     "window_frames"),
+    (["arena", "--out", "{tmp}/a", "--config", '[vision]\n"dsn.delta_c" = 1.0'], "delta_c"),
+    (["arena", "--out", "{tmp}/a", "--model", "lgmd3"], "lgmd3"),
+    (["video", "{tmp}/missing.mp4", "--out", "{tmp}/v"], "missing.mp4"),
+    (["arena", "--out", "{tmp}/a", "--config", "{tmp}/none.toml"], "none.toml"),
+    (["arena", "--out", "{tmp}/a", "--rerun", "{tmp}/r.rrd", "--rerun-window", "soon"], "soon"),
+]
+
+
+@pytest.mark.parametrize("argv, needle", CASES, ids=[" ".join(a[:1] + a[-2:]) for a, _ in CASES])
+def test_bad_input_is_one_line_before_any_work(tmp_path, capsys, argv, needle):
+    plain = tmp_path / "plain.txt"
+    plain.write_text("keep me")
+    args = [a.format(tmp=tmp_path, file=plain) for a in argv]
+    if "--config" in args:
+        at = args.index("--config") + 1
+        if not args[at].endswith(".toml"):
+            args[at] = _toml(tmp_path, args[at])
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("synvis: error: ") and err.count("\n") == 1, err
+    assert needle.format(tmp=tmp_path, file=plain) in err, err
+    assert plain.read_text() == "keep me"
+    made = [p for p in tmp_path.rglob("*") if p.is_file() and p.name not in ("plain.txt", "bad.toml")]
+    assert not made  # no work done: no trial, no figure, no probe left behind
+
+
+def test_resume_over_a_damaged_trial_file_runs_it_again(tmp_path, capsys):
+    args = ["table", "--minutes", "0.05", "--models", "lgmd2", "--robot-counts", "4",
+            "--speeds", "6", "--workers", "1", "--out", str(tmp_path)]
+    assert main(args) == 0
+    first = (tmp_path / "table.csv").read_bytes()
+    trial = next((tmp_path / "trials").glob("*.json"))
+    for damage in (b"", b'{"counts": '):
+        trial.write_bytes(damage)
+        capsys.readouterr()
+        assert main([*args, "--resume"]) == 0
+        err = capsys.readouterr().err
+        assert "warning" in err and str(trial) in err
+        assert json.loads(trial.read_text())["counts"]  # computed again and rewritten
+        assert (tmp_path / "table.csv").read_bytes() == first
+
+
+def test_results_are_byte_identical_and_files_share_a_mode(tmp_path):
+    args = ["table", "--minutes", "0.05", "--models", "lgmd2", "--robot-counts", "4",
+            "--speeds", "6", "--workers", "1"]
+    assert main([*args, "--out", str(tmp_path / "a")]) == 0
+    assert main([*args, "--out", str(tmp_path / "b")]) == 0
+    for name in ("table.csv", "table_rules.csv", "table.md"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    assert "wall_seconds" in (tmp_path / "a" / "timing.csv").read_text()
+    modes = {p.stat().st_mode & 0o777 for p in pathlib.Path(tmp_path / "a").rglob("*")
+             if p.is_file()}
+    assert len(modes) == 1, modes

@@ -1,0 +1,41 @@
+"""Progress: a word before the kernels compile, a bar on a terminal, lines otherwise."""
+
+import io
+
+from runs import progress
+from runs.cli import main
+from runs.trial import TrialConfig, run_trial
+
+
+def test_compiling_is_announced_only_when_the_cache_is_cold(capsys, monkeypatch):
+    run_trial(TrialConfig(minutes=0.01, robots=1))  # compiles (or loads) every kernel
+    assert progress.kernels_cached()
+    progress.announce_compile()
+    assert capsys.readouterr().err == ""
+    monkeypatch.setattr(progress, "kernels_cached", lambda: False)
+    progress.announce_compile()
+    assert capsys.readouterr().err == "compiling kernels (first run only)\n"
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_a_trial_shows_a_bar_on_a_terminal(monkeypatch):
+    config = TrialConfig(minutes=0.05, robots=2)
+    assert progress.trial_progress(config) is None  # pytest's stderr is no terminal
+    screen = _Terminal()
+    monkeypatch.setattr("sys.stderr", screen)
+    shown = progress.trial_progress(config)
+    run_trial(config, observer=shown)
+    shown.close()
+    assert "3.0/3.0" in screen.getvalue()
+
+
+def test_a_table_prints_a_line_per_trial_off_a_terminal(tmp_path, capsys):
+    assert main(["table", "--minutes", "0.05", "--models", "lgmd2", "--robot-counts", "4",
+                 "--speeds", "6", "10", "--workers", "1", "--out", str(tmp_path)]) == 0
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.startswith("[")]
+    assert len(lines) == 2 and lines[0].startswith("[1/2] lgmd2, 4 robots, ")
+    assert "SR1" in lines[0] and "SR2" in lines[0]
