@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 import neural
-from runs import search_space
-from runs.bank import BankSpec, course_list, render_bank
-from runs.calibrate import best, evaluate_candidates, family_score, score, search
-from runs.claims import claim_names, evaluate, run_bank, tracking_limit
+from runs.fidelity import search_space
+from runs.fidelity.bank import BankSpec, course_list, render_bank
+from runs.fidelity.calibrate import best, evaluate_candidates, family_score, score, search
+from runs.fidelity.claims import claim_names, evaluate, run_bank, tracking_limit
 from runs.cli import main
-from runs.profile import read_profile_file
+from runs.fidelity.profile import read_profile_file
 
 SMALL = BankSpec(repeats=1, speeds_cm_s=(3.0, 15.0), crossings_m=(0.175,),
                  angles_deg=(-30, 0, 30), run_speeds_cm_s=(10.0,), turn_rates_rad_s=(0.05, 0.857),
@@ -25,8 +25,8 @@ def bank():
 
 
 def test_own_approach_ends_with_the_shell_at_the_wall():
-    from runs.bank import _approach
-    from runs.openloop import Scene
+    from runs.fidelity.bank import _approach
+    from runs.experiments.openloop import Scene
 
     scene = Scene()
     poses, _, lengths = _approach(scene, 10.0, 30.0, SMALL, np.random.default_rng(0), 15)
@@ -79,8 +79,8 @@ def test_literal_claims(bank):
 
 
 def test_score_weighs_each_claim_once():
-    from runs.calibrate import family_score
-    from runs.claims import claim_families
+    from runs.fidelity.calibrate import family_score
+    from runs.fidelity.claims import claim_families
 
     names = claim_names(BankSpec())  # 12 crossing checks: one claim
     families = claim_families(names)
@@ -156,7 +156,7 @@ def test_calibrate_bad_input(argv, message, capsys):
 def test_every_model_must_confirm_fast_looming(bank):
     """The LGMDs' parameters serve all three models: an LGMD that cannot fire
     twice a frame leaves LGMD2 alone below N_sp = 6 spikes in 4 frames."""
-    from runs.claims import BASELINE_COURSES
+    from runs.fidelity.claims import BASELINE_COURSES
 
     looming = [c for c in bank if c.name in BASELINE_COURSES]
     assert [c.name for c in looming] == ["looming_15"]

@@ -7,8 +7,8 @@ import tracemalloc
 import numpy as np
 
 from runs.cli import main
-from runs.synthetic import make_clip
-from runs.video import read_gray_video, write_gray_video
+from runs.experiments.synthetic import make_clip
+from runs.experiments.video import read_gray_video, write_gray_video
 
 
 def test_video_writes_csv_and_png(tmp_path):

@@ -12,9 +12,9 @@ import sys
 import numpy as np
 import pytest
 
-from runs.openloop import Scene, angular_sweep, openloop_grid
-from runs.profile import load_profile
-from runs.trial import TrialConfig, run_trial
+from runs.experiments.openloop import Scene, angular_sweep, openloop_grid
+from runs.fidelity.profile import load_profile
+from runs.experiments.trial import TrialConfig, run_trial
 
 #: {LLVM host CPU: digests}. numba compiles for the host CPU, and fastmath's
 #: contraction and reassociation may round differently on another vector unit.
@@ -83,8 +83,8 @@ def digests() -> dict:
 def _video() -> str:
     import tempfile
 
-    from runs.synthetic import make_clip
-    from runs.video import run_video, write_gray_video
+    from runs.experiments.synthetic import make_clip
+    from runs.experiments.video import run_video, write_gray_video
 
     with tempfile.TemporaryDirectory() as folder:
         clip = np.concatenate([make_clip("looming", 20.0), make_clip("left", 20.0)])

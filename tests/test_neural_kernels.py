@@ -5,7 +5,7 @@ import pytest
 
 import neural
 from reference_neural import ReferenceVision
-from runs.synthetic import make_clip
+from runs.experiments.synthetic import make_clip
 
 
 def _random_sequence(rng, n_frames, h, w):

@@ -9,7 +9,7 @@ import pytest
 
 import neural
 from neural import Pattern
-from runs.synthetic import make_clip
+from runs.experiments.synthetic import make_clip
 
 SEEDS = (0, 1, 2)
 LGMD1, LGMD2, DSN_R, DSN_L = range(4)

@@ -1,41 +1,22 @@
 """``synvis openloop`` and ``synvis angular``: files, determinism, errors, and the
 paper's qualitative open-loop findings (Section IV.A) on the rendered scenes."""
 
-import argparse
 import csv
 import sys
 
 import numpy as np
 import pytest
 
-from runs import openloop
+from runs.experiments import openloop
 from runs.errors import UserError
 
 NEURONS = ["LGMD1", "LGMD2", "DSN-R", "DSN-L"]
 
 
-def _wired() -> bool:
-    from runs import cli
-
-    parser = cli._parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    return "openloop" in sub.choices
-
-
 def _main(argv) -> int:
-    """``runs.cli.main`` once it knows the commands; until then the same through register()."""
-    from runs import cli
+    from runs.cli import main
 
-    if _wired():
-        return cli.main(argv)
-    parser = argparse.ArgumentParser(prog="synvis")
-    openloop.register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return args.run(args)
-    except UserError as error:
-        print(f"synvis: error: {error}", file=sys.stderr)
-        return 2
+    return main(argv)
 
 
 def _rows(path):

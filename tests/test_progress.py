@@ -2,9 +2,9 @@
 
 import io
 
-from runs import progress
+from runs.execution import progress
 from runs.cli import main
-from runs.trial import TrialConfig, run_trial
+from runs.experiments.trial import TrialConfig, run_trial
 
 
 def test_compiling_is_announced_only_when_the_cache_is_cold(capsys, monkeypatch):

@@ -13,9 +13,9 @@ pytest.importorskip("rerun")
 from rerun.chunk import RrdReader  # noqa: E402
 
 import neural  # noqa: E402
-from runs import rerun_log  # noqa: E402
+from runs.recording import rerun_log  # noqa: E402
 from runs.cli import main  # noqa: E402
-from runs.trial import TrialConfig, run_trial  # noqa: E402
+from runs.experiments.trial import TrialConfig, run_trial  # noqa: E402
 
 CONFIG = TrialConfig(minutes=0.1, robots=3, speed_cm_s=10.0, seed=3)
 EVERY = 4
@@ -245,7 +245,7 @@ def test_without_rerun_nothing_is_imported(tmp_path):
 
 
 def test_openloop_recording_holds_repeat_0_of_each_course(tmp_path):
-    from runs import openloop
+    from runs.experiments import openloop
     from runs.cli import main
 
     path = tmp_path / "ol.rrd"

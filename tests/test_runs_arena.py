@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from runs.cli import main
-from runs.trial import TrialConfig, run_trial
+from runs.experiments.trial import TrialConfig, run_trial
 
 SHORT = dict(minutes=0.1, robots=4, speed_cm_s=10.0, seed=3)
 
@@ -28,8 +28,8 @@ def test_same_config_same_trial_bit_for_bit():
 _DIGEST = """
 import hashlib
 import neural
-from runs.synthetic import make_clip
-from runs.trial import TrialConfig, run_trial
+from runs.experiments.synthetic import make_clip
+from runs.experiments.trial import TrialConfig, run_trial
 
 digest = hashlib.sha1()
 for model in neural.MODELS:
@@ -96,7 +96,7 @@ def test_arena_config_file(tmp_path):
     assert summary["robots"] == 2 and summary["seed"] == 5
     assert summary["config"]["texture"] == "checkers"
     # the file's overrides go over the default profile's
-    from runs.profile import DEFAULT_PROFILE, load_profile
+    from runs.fidelity.profile import DEFAULT_PROFILE, load_profile
 
     profile = load_profile(DEFAULT_PROFILE)
     assert summary["config"]["vision"] == {**profile["vision"], "lgmd1.k_sig": 0.5}

@@ -8,11 +8,11 @@ import pyarrow.parquet as pq
 import pytest
 
 import arena
-from runs.arena_run import run_arena
+from runs.experiments.arena_run import run_arena
 from runs.cli import main
-from runs.counterfactual import SCENES, replay_config, replay_onsets
-from runs.explain import CLASSES, load_onsets, summarise
-from runs.trial import TrialConfig, run_trial
+from runs.experiments.counterfactual import SCENES, replay_config, replay_onsets
+from runs.fidelity.explain import CLASSES, load_onsets, summarise
+from runs.experiments.trial import TrialConfig, run_trial
 
 CONFIG = TrialConfig(robots=4, speed_cm_s=10.0, minutes=1.0, seed=3)
 

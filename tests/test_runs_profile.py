@@ -6,7 +6,7 @@ import json
 import pytest
 
 from runs.cli import main
-from runs.profile import DEFAULT_PROFILE, PROFILES, load_profile, profile_path, read_profile_file
+from runs.fidelity.profile import DEFAULT_PROFILE, PROFILES, load_profile, profile_path, read_profile_file
 
 
 def test_profiles_load_and_unknown_names_fail():

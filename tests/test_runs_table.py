@@ -7,9 +7,9 @@ import math
 import pytest
 
 from runs.cli import main
-from runs.parallel import run_trials
-from runs.table import table_configs, table_rows, wilson
-from runs.trial import TrialConfig
+from runs.execution.parallel import run_trials
+from runs.experiments.table import table_configs, table_rows, wilson
+from runs.experiments.trial import TrialConfig
 
 GRID = ["--robot-counts", "3", "--speeds", "10", "--minutes", "0.05"]
 
@@ -52,7 +52,7 @@ def test_table_command_writes_md_csv_png(tmp_path):
 
 
 def _default_profile_base():
-    from runs.profile import DEFAULT_PROFILE, load_profile
+    from runs.fidelity.profile import DEFAULT_PROFILE, load_profile
 
     profile = load_profile(DEFAULT_PROFILE)
     return TrialConfig(**profile["trial"], vision=tuple(profile["vision"].items()))
@@ -96,7 +96,7 @@ def test_table_bad_input(tmp_path, capsys):
 
 
 def test_first_seed_and_rule_sets(tmp_path):
-    from runs.table import RULES, run_table, table_configs
+    from runs.experiments.table import RULES, run_table, table_configs
 
     configs = table_configs(minutes=0.1, seeds=2, first_seed=11, models=("lgmd2",),
                             robots=(4,), speeds=(10.0,))

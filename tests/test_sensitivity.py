@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import neural
-from runs import sensitivity
+from runs.fidelity import sensitivity
 from runs.cli import main
-from runs.trial import TrialConfig
+from runs.experiments.trial import TrialConfig
 
 
 def test_factors_per_model():

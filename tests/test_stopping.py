@@ -115,8 +115,8 @@ def test_workers_do_not_outlive_a_killed_parent(tmp_path):
 
 def test_an_interrupt_cancels_the_futures_on_a_dask_cluster():
     distributed = pytest.importorskip("distributed")
-    from runs.parallel import executor
-    from runs.stopping import Interrupted
+    from runs.execution.parallel import executor
+    from runs.execution.stopping import Interrupted
 
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster:

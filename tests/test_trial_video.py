@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 import render
-from runs import trial_video
+from runs.recording import trial_video
 from runs.cli import main
-from runs.trial import Trial, TrialConfig, run_trial
+from runs.experiments.trial import Trial, TrialConfig, run_trial
 
 CONFIG = TrialConfig(minutes=0.05, robots=3, speed_cm_s=10.0, seed=2)
 
@@ -102,7 +102,7 @@ def test_arena_command_bad_observer_options(tmp_path, capsys, argv, needle):
 
 
 def test_demo_command_with_rerun(tmp_path, monkeypatch):
-    from runs import demo
+    from runs.experiments import demo
 
     monkeypatch.setattr(demo, "DEMO", TrialConfig(robots=2, minutes=0.02, seed=1))
     rrd = tmp_path / "d.rrd"

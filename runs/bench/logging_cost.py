@@ -13,7 +13,7 @@ import pathlib
 import tempfile
 import time
 
-from runs.trial import TrialConfig, run_trial
+from runs.experiments.trial import TrialConfig, run_trial
 
 __all__ = ["bench_logging", "format_logging"]
 
@@ -24,10 +24,10 @@ VARIANTS = (("rerun K=1", 1, False), ("rerun K=10", 10, False), ("video", None, 
 def _observer(variant, path, config):
     _, every, video = variant
     if video:
-        from runs.trial_video import trial_observer as video_observer
+        from runs.recording.trial_video import trial_observer as video_observer
 
         return video_observer(path / "trial.mp4", config)
-    from runs.rerun_log import trial_observer
+    from runs.recording.rerun_log import trial_observer
 
     return trial_observer(path / f"trial_k{every}.rrd", config, every=every)
 

@@ -36,7 +36,7 @@ LOOP_PARTS = ("render", "see", "control", "physics", "count")
 SPLIT_NAMES = {"render": "render", "see": "neural", "control": "control",
                "physics": "physics", "count": "events"}
 
-REPO = pathlib.Path(__file__).resolve().parents[1]
+REPO = pathlib.Path(__file__).resolve().parents[2]
 
 
 def best_rate(step, items_per_call: int, seconds: float, repeats: int = 5) -> float:
@@ -70,7 +70,7 @@ def load_reference():
 
 
 def _frames(n, height, width, n_frames=32, seed=0):
-    from runs.synthetic import bar_clip
+    from runs.experiments.synthetic import bar_clip
 
     lefts = np.linspace(-12, width, n_frames)
     clip = bar_clip(lefts, height=height, width=width, noise=2.0, seed=seed,
@@ -221,7 +221,7 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
     the split; and the compiled kernels clocked (``kernel_clock``), 'glue'
     being the frame minus its kernels: the Python around them.
     """
-    from runs.trial import Trial, TrialConfig
+    from runs.experiments.trial import Trial, TrialConfig
 
     rows = []
     for n in counts:
@@ -272,7 +272,7 @@ def peak_memory_mb(robots=7, minutes=1.0) -> float:
     import subprocess
     import sys
 
-    code = ("import resource; from runs.trial import TrialConfig, run_trial; "
+    code = ("import resource; from runs.experiments.trial import TrialConfig, run_trial; "
             f"run_trial(TrialConfig(robots={robots}, minutes={minutes}, seed=1)); "
             "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -289,7 +289,7 @@ def bench_all(seconds=1.0, frames=600, plot=None) -> dict:
     result["render_sizes"] = bench_render_sizes((4,), SIZES[1:], seconds)
     result["loop"] = bench_loop(COUNTS, frames)
     result["peak_memory_mb"] = {"robots_7_trial": peak_memory_mb()}
-    from runs.bench_logging import bench_logging
+    from runs.bench.logging_cost import bench_logging
 
     result["logging"] = bench_logging()
     if plot:
@@ -330,7 +330,7 @@ def format_all(result) -> str:
               format_loop(result["loop"]), "",
               f"peak memory of one worker (7-robot trial): "
               f"{result['peak_memory_mb']['robots_7_trial']:.0f} MB", ""]
-    from runs.bench_logging import format_logging
+    from runs.bench.logging_cost import format_logging
 
     lines.append(format_logging(result["logging"]))
     return "\n".join(lines)
@@ -340,7 +340,7 @@ def plot_bench(result, path) -> None:
     """Robot-frames/s against robots and against image size."""
     import matplotlib.pyplot as plt
 
-    from runs.plots import figure
+    from runs.recording.plots import figure
 
     fig, (a, b) = figure(1, 2, figsize=(11, 4))
     for key, label in (("neural", "neural kernel"), ("render", "renderer"), ("loop", "whole loop")):

@@ -19,7 +19,7 @@ import numpy as np
 import arena
 import neural
 import render
-from runs.onsets import OnsetLog
+from runs.experiments.onsets import OnsetLog
 
 __all__ = ["TrialConfig", "TrialResult", "run_trial", "Trial"]
 
@@ -148,7 +148,7 @@ class TrialResult:
     causes_by_rules: dict = field(default_factory=dict)
     """{rule set: [cause of each event]} for the rule sets after the first."""
     explanations: list = field(default_factory=list)
-    """One dict per event (runs.onsets.EXPLAIN_COLUMNS) for avoidances, else None."""
+    """One dict per event (runs.experiments.onsets.EXPLAIN_COLUMNS) for avoidances, else None."""
 
     @property
     def rates(self) -> tuple[float, float]:

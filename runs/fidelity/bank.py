@@ -2,7 +2,7 @@
 rendered once: what the camera sees never depends on the vision parameters,
 so a calibration renders the bank once and runs only the vision system.
 
-Courses (the stage and look of ``runs.openloop``: a motionless observer
+Courses (the stage and look of ``runs.experiments.openloop``: a motionless observer
 unless said, the closed-loop arena's walls, camera noise and robot gray):
 looming and recession at each speed; crossings both ways at each speed and
 crossing distance; straight approaches from angles off the axis; a still
@@ -21,7 +21,7 @@ import numpy as np
 
 import arena
 import render
-from runs import openloop
+from runs.experiments import openloop
 
 __all__ = ["BankSpec", "Course", "TURN_RATES_RAD_S", "course_list", "render_bank"]
 

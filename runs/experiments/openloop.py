@@ -28,8 +28,8 @@ import arena
 import neural
 import render
 from runs.errors import UserError
-from runs.progress import announce_compile, bar
-from runs.trial import TrialConfig
+from runs.execution.progress import announce_compile, bar
+from runs.experiments.trial import TrialConfig
 
 __all__ = [
     "ANGLES_DEG",
@@ -92,7 +92,7 @@ class Scene:
     """Uniform +- jitter of each repeat's start (of its far end, for recession)."""
     crossing_jitter_m: float = 0.02
     """Uniform +- jitter of each repeat's crossing distance."""
-    # the look of the closed-loop arena (runs.trial.TrialConfig's defaults)
+    # the look of the closed-loop arena (runs.experiments.trial.TrialConfig's defaults)
     fps: float = TrialConfig.fps
     camera_noise: float = TrialConfig.camera_noise
     """Sensor noise, gray levels (standard deviation)."""
@@ -413,7 +413,7 @@ def _checked_args(args) -> Scene:
     _vision_params(args.model, Scene().fps, _profile_vision(args))
     if not _finite(args.stop_gap) or not 0 <= args.stop_gap < 40:
         raise ValueError(f"stop gap must be in [0, 40) cm, got {args.stop_gap!r}")
-    from runs.outputs import writable_dir, writable_file
+    from runs.execution.outputs import writable_dir, writable_file
 
     if args.rerun:
         writable_file(args.rerun, "--rerun", (".rrd",))
@@ -428,7 +428,7 @@ def _profile_vision(args) -> dict:
 
 
 def _run_single(args, scene, out) -> list:
-    from runs.plots import plot_potentials, plot_spike_boxes
+    from runs.recording.plots import plot_potentials, plot_spike_boxes
 
     speed = DEFAULT_SPEED_CM_S if args.speed is None else args.speed
     with _recorder(args, scene) as hook:
@@ -448,7 +448,7 @@ def _run_single(args, scene, out) -> list:
 
 
 def _run_all(args, scene, out) -> list:
-    from runs.plots import plot_potential_grid, plot_spike_grid
+    from runs.recording.plots import plot_potential_grid, plot_spike_grid
 
     with _recorder(args, scene) as hook:
         grid = openloop_grid(PATTERNS, GRID_SPEEDS_CM_S, args.repeats, args.seed, args.model,
@@ -488,7 +488,7 @@ def _cmd_openloop(args) -> int:
 
 
 def _cmd_angular(args) -> int:
-    from runs.plots import plot_angular
+    from runs.recording.plots import plot_angular
 
     t0 = time.perf_counter()
     out = pathlib.Path(args.out)
@@ -539,7 +539,7 @@ def _recorder(args, scene):
     if not args.rerun:
         yield None
         return
-    from runs.rerun_log import course_recorder
+    from runs.recording.rerun_log import course_recorder
 
     walls = np.ascontiguousarray(arena.arena_walls(scene.arena_width_m, scene.arena_height_m))
     config = {k: v for k, v in vars(args).items() if k != "run"}

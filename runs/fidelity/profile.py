@@ -34,7 +34,7 @@ def profile_path(name: str) -> pathlib.Path:
 
 def read_profile_file(path) -> dict:
     """{"trial": {...}, "vision": {...}} of a profile file, checked by building a TrialConfig."""
-    from runs.trial import TrialConfig
+    from runs.experiments.trial import TrialConfig
 
     path = pathlib.Path(path)
     try:

@@ -9,9 +9,9 @@ import pathlib
 import numpy as np
 
 import arena
-from runs import sensitivity
-from runs.parallel import run_trials
-from runs.trial import TrialConfig
+from runs.fidelity import sensitivity
+from runs.execution.parallel import run_trials
+from runs.experiments.trial import TrialConfig
 
 __all__ = ["run_screening", "write_outputs"]
 
@@ -109,7 +109,7 @@ def _markdown(rows, results) -> str:
 
 
 def _plot(path, rows, models) -> None:
-    from runs.plots import figure
+    from runs.recording.plots import figure
 
     fig, axes = figure(len(OUTPUTS), len(models), figsize=(5 * len(models), 8.5), squeeze=False)
     for j, model in enumerate(models):

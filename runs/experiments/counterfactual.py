@@ -16,7 +16,7 @@ import numpy as np
 import arena
 import neural
 import render
-from runs.trial import TrialConfig
+from runs.experiments.trial import TrialConfig
 
 __all__ = ["REPLAY_FRAMES", "SCENES", "replay_config", "replay_onsets"]
 

@@ -15,11 +15,11 @@ import signal
 
 import numpy as np
 
-from runs import search_space
-from runs.bank import BankSpec, render_bank
-from runs.claims import (BASELINE_COURSES, claim_families, claim_names, evaluate, run_bank,
+from runs.fidelity import search_space
+from runs.fidelity.bank import BankSpec, render_bank
+from runs.fidelity.claims import (BASELINE_COURSES, claim_families, claim_names, evaluate, run_bank,
                          tracking_limit)
-from runs.stopping import Interrupted, stop_pool
+from runs.execution.stopping import Interrupted, stop_pool
 
 __all__ = ["ROUND", "evaluate_candidates", "family_score", "score", "search"]
 
@@ -88,7 +88,7 @@ def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> lis
     has the literal profile's vision (its literal tracking: claims_by_tracking).
 
     ``pool`` is a concurrent.futures executor; ``progress(k)`` is called as
-    candidates finish. Stopped early, it raises runs.stopping.Interrupted with the
+    candidates finish. Stopped early, it raises runs.execution.stopping.Interrupted with the
     finished candidates in its ``records``.
     """
     import optuna

@@ -13,15 +13,15 @@ __all__ = ["main"]
 
 
 def _cmd_video(args) -> int:
-    from runs.outputs import writable_dir
-    from runs.video import run_video
+    from runs.execution.outputs import writable_dir
+    from runs.experiments.video import run_video
 
     params = _vision_params(args.model, profile_of(args)["vision"])
     if not pathlib.Path(args.file).is_file():
         raise UserError(f"video file not found: {args.file!r}")
     writable_dir(args.out)
     if args.fps is not None:
-        from runs import checks
+        from runs.cli import checks
 
         checks.number("--fps", args.fps, 1, 1000)
     info = run_video(args.file, args.out, params, native=args.native, fps=args.fps)
@@ -43,7 +43,7 @@ def _vision_params(model, overrides=None):
 
 def profile_of(args) -> dict:
     """The --profile's {"trial": ..., "vision": ...} (runs.profile), a user error if unknown."""
-    from runs.profile import DEFAULT_PROFILE, load_profile
+    from runs.fidelity.profile import DEFAULT_PROFILE, load_profile
 
     try:
         return load_profile(getattr(args, "profile", None) or DEFAULT_PROFILE)
@@ -52,18 +52,18 @@ def profile_of(args) -> dict:
 
 
 def profile_argument(parser) -> None:
-    from runs.profile import DEFAULT_PROFILE, PROFILES
+    from runs.fidelity.profile import DEFAULT_PROFILE, PROFILES
 
     parser.add_argument("--profile", help=f"modelling profile: {', '.join(PROFILES)} "
                                           f"(default {DEFAULT_PROFILE}; README, Modelling choices)")
 
 
 def _cmd_bench(args) -> int:
-    from runs import bench
+    from runs.bench import core as bench
 
-    from runs import checks
-    from runs.outputs import writable_file
-    from runs.progress import announce_compile
+    from runs.cli import checks
+    from runs.execution.outputs import writable_file
+    from runs.execution.progress import announce_compile
 
     what = args.what
     if args.plot and what != "all":
@@ -81,7 +81,7 @@ def _cmd_bench(args) -> int:
     elif what == "neural":
         result = bench.main_neural(seconds=args.seconds)
     elif what == "logging":
-        from runs.bench_logging import bench_logging, format_logging
+        from runs.bench.logging_cost import bench_logging, format_logging
 
         result = {"logging": bench_logging()}
         print(format_logging(result["logging"]), flush=True)
@@ -117,7 +117,9 @@ def _parser() -> argparse.ArgumentParser:
     profile_argument(video)
     video.set_defaults(run=_cmd_video)
 
-    from runs import cli_fidelity, cli_trials, openloop
+    from runs.cli import fidelity as cli_fidelity
+    from runs.cli import trials as cli_trials
+    from runs.experiments import openloop
 
     cli_trials.register(sub)
     openloop.register(sub)
@@ -136,7 +138,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from runs.stopping import Interrupted, handle_signals
+    from runs.execution.stopping import Interrupted, handle_signals
 
     args = _parser().parse_args(argv)
     try:

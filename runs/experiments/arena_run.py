@@ -8,9 +8,9 @@ import pathlib
 
 import numpy as np
 
-from runs.onsets import EXPLAIN_COLUMNS
-from runs.progress import announce_compile
-from runs.trial import TrialConfig, TrialResult, run_trial
+from runs.experiments.onsets import EXPLAIN_COLUMNS
+from runs.execution.progress import announce_compile
+from runs.experiments.trial import TrialConfig, TrialResult, run_trial
 
 __all__ = ["EVENT_COLUMNS", "event_columns", "run_arena", "write_events", "write_frames"]
 

@@ -12,9 +12,9 @@ __all__ = ["register"]
 
 
 def _cmd_demo(args) -> int:
-    from runs import demo
-    from runs.outputs import writable_dir
-    from runs.settings import trial_config
+    from runs.experiments import demo
+    from runs.execution.outputs import writable_dir
+    from runs.cli.settings import trial_config
 
     profile = profile_of(args)
     fields = {**demo.DEMO.to_dict(), **profile["trial"], "vision": profile["vision"]}
@@ -29,22 +29,22 @@ def _cmd_demo(args) -> int:
 def _observed(args, config):
     """The trial observer of --rerun / --video, closed at the end; None without them
     (then nothing is imported and the trial pays nothing)."""
-    from runs.outputs import writable_file
+    from runs.execution.outputs import writable_file
 
     if args.video:
         writable_file(args.video, "--video", (".mp4",))
     if args.rerun:
         writable_file(args.rerun, "--rerun", (".rrd",))
-    from runs.progress import trial_progress
+    from runs.execution.progress import trial_progress
 
     parts = [part for part in (trial_progress(config),) if part is not None]
     try:
         if args.video:
-            from runs.trial_video import trial_observer as video_observer
+            from runs.recording.trial_video import trial_observer as video_observer
 
             parts.append(video_observer(args.video, config, robot=args.rerun_robot))
         if args.rerun:
-            from runs.rerun_log import trial_observer
+            from runs.recording.rerun_log import trial_observer
 
             parts.append(trial_observer(args.rerun, config, robot=args.rerun_robot,
                                         every=args.rerun_every,
@@ -111,7 +111,7 @@ TRIAL_OPTIONS = {  # CLI destination -> TrialConfig field
 def _settings(args, allowed_extra=(), grid_hints=None) -> tuple[dict, dict]:
     """Merge defaults < TOML file < explicit flags; returns (trial fields, command options).
     ``grid_hints``: {key: what to write instead} of the file keys a grid command refuses."""
-    from runs.settings import load_toml
+    from runs.cli.settings import load_toml
 
     file = {}
     if args.config:
@@ -148,9 +148,9 @@ def _settings(args, allowed_extra=(), grid_hints=None) -> tuple[dict, dict]:
 
 
 def _cmd_arena(args) -> int:
-    from runs.arena_run import run_arena
-    from runs.outputs import writable_dir
-    from runs.settings import trial_config
+    from runs.experiments.arena_run import run_arena
+    from runs.execution.outputs import writable_dir
+    from runs.cli.settings import trial_config
 
     fields, _ = _settings(args)
     config = trial_config(**fields)
@@ -179,9 +179,9 @@ def _print_summary(summary) -> None:
 
 def _table_grid(fields, options) -> dict:
     """The table's grid and runner settings, every value checked before any trial."""
-    from runs import checks
-    from runs.parallel import check_scheduler
-    from runs.table import MODELS, ROBOTS, SPEEDS
+    from runs.cli import checks
+    from runs.execution.parallel import check_scheduler
+    from runs.experiments.table import MODELS, ROBOTS, SPEEDS
 
     seeds = checks.integer("seeds", options.get("seeds", 1), 1, 100_000)
     grid = {
@@ -206,10 +206,10 @@ def _table_grid(fields, options) -> dict:
 def _cmd_table(args) -> int:
     import time
 
-    from runs.checks import TABLE_HINTS
-    from runs.outputs import writable_dir
-    from runs.settings import trial_config
-    from runs.table import run_table, table_configs
+    from runs.cli.checks import TABLE_HINTS
+    from runs.execution.outputs import writable_dir
+    from runs.cli.settings import trial_config
+    from runs.experiments.table import run_table, table_configs
 
     fields, options = _settings(args, ("seeds", "first_seed", "workers", "scheduler", "models",
                                        "robot_counts", "speeds"), TABLE_HINTS)

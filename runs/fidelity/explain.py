@@ -1,7 +1,7 @@
 """``synvis explain DIR``: what triggered each class of avoidance in a trial.
 
 Reads DIR/summary.json and DIR/events.csv of ``synvis arena`` (the columns
-of runs.onsets at every avoidance onset) and, with a counterfactual replay
+of runs.experiments.onsets at every avoidance onset) and, with a counterfactual replay
 (runs.counterfactual, needs DIR/frames.parquet), what still fires when the
 other robots or the wall texture are taken away.
 """
@@ -72,7 +72,7 @@ def _median(values):
 def summarise(rows, fired=None) -> dict:
     """Per class: how many, and the share of onsets with each kind of evidence.
 
-    ``fired`` (len(rows), 4) bool from runs.counterfactual.replay_onsets.
+    ``fired`` (len(rows), 4) bool from runs.experiments.counterfactual.replay_onsets.
     """
     stats = {}
     for name in CLASSES:
@@ -145,7 +145,7 @@ def format_summary(stats, title="") -> str:
 
 def plot_explain(rows, stats, path, title="") -> None:
     """explain.png: the evidence before each class of avoidance, in four panels."""
-    from runs.plots import figure
+    from runs.recording.plots import figure
 
     fig, axes = figure(2, 2, figsize=(11, 8))
     names = [c for c in CLASSES if stats[c]["onsets"]]

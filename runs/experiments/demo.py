@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pathlib
 
-from runs.arena_run import run_arena
-from runs.trial import TrialConfig
+from runs.experiments.arena_run import run_arena
+from runs.experiments.trial import TrialConfig
 
 __all__ = ["DEMO", "run_demo"]
 

@@ -7,14 +7,14 @@ import pathlib
 import sys
 
 from runs.errors import UserError
-from runs.stopping import Interrupted
+from runs.execution.stopping import Interrupted
 
 __all__ = ["register"]
 
 
 def _check_runner(args) -> None:
-    from runs import checks
-    from runs.parallel import check_scheduler
+    from runs.cli import checks
+    from runs.execution.parallel import check_scheduler
 
     if args.workers is not None:
         checks.integer("--workers", args.workers, 1, 1024)
@@ -32,7 +32,7 @@ def _require(module: str, extra: str) -> None:
 
 def _cmd_explain(args) -> int:
     import arena
-    from runs import explain
+    from runs.fidelity import explain
 
     if args.rules not in arena.RULE_SET_NAMES:
         raise UserError(f"unknown rule set {args.rules!r}; choose one of "
@@ -61,7 +61,7 @@ def _replay(out, summary, rows, frames_back):
 
     import numpy as np
 
-    from runs.counterfactual import SCENES, replay_config, replay_onsets
+    from runs.experiments.counterfactual import SCENES, replay_config, replay_onsets
 
     path = out / "frames.parquet"
     if not path.is_file():
@@ -75,7 +75,7 @@ def _replay(out, summary, rows, frames_back):
     onsets = [(int(r["frame"]), int(r["robot"])) for r in rows]
     from tqdm import tqdm
 
-    from runs.progress import announce_compile
+    from runs.execution.progress import announce_compile
 
     announce_compile()
     with tqdm(total=frames_back, unit="frame", desc=f"replaying {len(onsets)} onsets",
@@ -93,10 +93,11 @@ def _replay(out, summary, rows, frames_back):
 def _cmd_calibrate(args) -> int:
     import time
 
-    from runs import calibrate, calibrate_report
-    from runs.bank import BankSpec
-    from runs.claims import claim_families, claim_names
-    from runs.parallel import executor, write_json_atomic
+    from runs.fidelity import calibrate
+    from runs.fidelity import calibrate_report
+    from runs.fidelity.bank import BankSpec
+    from runs.fidelity.claims import claim_families, claim_names
+    from runs.execution.parallel import executor, write_json_atomic
 
     _require("optuna", "calibrate")
     _check_runner(args)
@@ -109,7 +110,7 @@ def _cmd_calibrate(args) -> int:
     except ValueError as error:
         raise UserError(str(error)) from None
     out = _out_dir(args.out)
-    from runs.progress import announce_compile
+    from runs.execution.progress import announce_compile
 
     announce_compile()
     t0 = time.perf_counter()
@@ -149,10 +150,10 @@ def _cmd_calibrate(args) -> int:
 def _cmd_sensitivity(args) -> int:
     import time
 
-    from runs import sensitivity_report
+    from runs.fidelity import sensitivity_report
     from runs.cli import profile_of
-    from runs.settings import trial_config
-    from runs.table import MODELS
+    from runs.cli.settings import trial_config
+    from runs.experiments.table import MODELS
 
     _require("SALib", "sensitivity")
     _check_runner(args)
@@ -178,7 +179,7 @@ def _cmd_sensitivity(args) -> int:
 
 
 def _out_dir(path) -> pathlib.Path:
-    from runs.outputs import writable_dir
+    from runs.execution.outputs import writable_dir
 
     return writable_dir(path)
 
@@ -191,7 +192,7 @@ def _bar(total, unit):
 
 def register(sub) -> None:
     """Add explain (and the other fidelity commands) to the synvis subcommands."""
-    from runs.counterfactual import REPLAY_FRAMES
+    from runs.experiments.counterfactual import REPLAY_FRAMES
 
     ex = sub.add_parser("explain", help="what triggered each class of avoidance in a trial")
     ex.add_argument("dir", help="a 'synvis arena --out' folder")

@@ -13,8 +13,8 @@ import math
 import pathlib
 
 import arena
-from runs.parallel import run_trials
-from runs.trial import TrialConfig
+from runs.execution.parallel import run_trials
+from runs.experiments.trial import TrialConfig
 
 __all__ = ["PAPER_SR", "table_configs", "table_rows", "wilson", "write_table"]
 
@@ -164,7 +164,7 @@ def _rate_tables(rows, suffix) -> list[str]:
 def _plot(rows, path) -> None:
     import numpy as np
 
-    from runs.plots import figure
+    from runs.recording.plots import figure
 
     fig, axes = figure(1, 2, figsize=(11, 4.2), sharey=True)
     labels = [f"{MODEL_TITLES[r['model']]}\n{r['robots']}R {r['speed_cm_s']:g}cm/s" for r in rows]

@@ -8,9 +8,9 @@ import pathlib
 
 import numpy as np
 
-from runs import search_space
-from runs.calibrate import best, family_score
-from runs.claims import claim_families
+from runs.fidelity import search_space
+from runs.fidelity.calibrate import best, family_score
+from runs.fidelity.claims import claim_families
 
 __all__ = ["conflicts", "profile_toml", "write_outputs"]
 
@@ -132,7 +132,7 @@ def _write_candidates(path, records, names) -> None:
 
 
 def _plot(path, records, names, literal, chosen) -> None:
-    from runs.plots import figure
+    from runs.recording.plots import figure
 
     fig, axes = figure(1, 2, figsize=(12, 6.5), gridspec_kw={"width_ratios": [1, 1.2]})
     y = np.arange(len(names))

@@ -16,8 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from runs import search_space
-from runs.trial import TrialConfig
+from runs.fidelity import search_space
+from runs.experiments.trial import TrialConfig
 
 __all__ = ["FACTORS", "Factor", "design", "factors_for", "point_config", "analyse"]
 

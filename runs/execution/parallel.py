@@ -17,10 +17,10 @@ import pathlib
 import sys
 
 from runs.errors import UserError
-from runs.outputs import write_json_atomic
-from runs.progress import announce_compile
-from runs.stopping import Interrupted, stop_workers, worker_init
-from runs.trial import TrialConfig, run_trial
+from runs.execution.outputs import write_json_atomic
+from runs.execution.progress import announce_compile
+from runs.execution.stopping import Interrupted, stop_workers, worker_init
+from runs.experiments.trial import TrialConfig, run_trial
 
 __all__ = ["check_scheduler", "executor", "read_trial", "run_one", "run_trials", "trial_path",
            "write_json_atomic"]

@@ -26,7 +26,7 @@ One ``rr.RecordingStream`` per trial, saved to a file, on the timelines
 ``events``                          TextLog: avoidances with their cause, contacts, reflexes
 ==================================  ===========================================
 
-Layer maps are quantised per frame (``runs.rerun_images``): a map without
+Layer maps are quantised per frame (``runs.recording.rerun_images``): a map without
 negative values from 0 (black) to its maximum (255); ``dsn``, or any map with
 negative values, symmetrically, 0 at 128 and max|value| 127 levels from it.
 
@@ -55,8 +55,8 @@ import rerun.blueprint as rrb
 import arena
 import neural
 import render
-from runs import rerun_images
-from runs.trial_video import STATE_COLORS_RGB
+from runs.recording import rerun_images
+from runs.recording.trial_video import STATE_COLORS_RGB
 
 __all__ = ["TrialLogger", "blueprint", "describe_event", "observer_for", "trial_observer"]
 
@@ -521,7 +521,7 @@ def trial_observer(path, config, robot: int = 0, every: int = 1,
 class CourseRecorder:
     """Repeat 0 of open-loop courses, one after another on the ``frame`` timeline.
 
-    The hook of ``runs.openloop`` (``hook=``): the observer is robot 0 and the
+    The hook of ``runs.experiments.openloop`` (``hook=``): the observer is robot 0 and the
     stimulus robot an extra disc; each course's start is an ``events`` line.
     """
 

@@ -158,7 +158,7 @@ class TrialVideo:
 
 
 def caption_of(trial, robot) -> list[str]:
-    """The caption lines of one frame of a ``runs.trial.Trial``."""
+    """The caption lines of one frame of a ``runs.experiments.trial.Trial``."""
     f = trial.frame - 1
     out = trial.out
     state = int(trial.ctrl.state[robot])

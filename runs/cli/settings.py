@@ -14,7 +14,7 @@ import pathlib
 import tomllib
 
 from runs.errors import UserError
-from runs.trial import TrialConfig
+from runs.experiments.trial import TrialConfig
 
 __all__ = ["load_toml", "trial_config"]
 

@@ -15,8 +15,8 @@ import numpy as np
 
 import neural
 from runs.errors import UserError
-from runs.plots import plot_potentials
-from runs.progress import announce_compile
+from runs.recording.plots import plot_potentials
+from runs.execution.progress import announce_compile
 
 __all__ = ["VideoSource", "open_video", "read_gray_video", "run_video", "write_gray_video",
            "write_neuron_csv"]

@@ -1,0 +1,1 @@
+"""Recording: Rerun logs, videos of trials and figures."""
