@@ -29,6 +29,7 @@ import neural
 import render
 from runs.errors import UserError
 from runs.execution.progress import announce_compile, bar
+from runs.experiments.pipeline import Eye, Sight
 from runs.experiments.trial import TrialConfig
 
 __all__ = [
@@ -118,6 +119,14 @@ class Scene:
     @property
     def observer_xy(self) -> np.ndarray:
         return np.array([self.observer_x_m, self.observer_y_m])
+
+    def eye(self, texture_seed: int) -> Eye:
+        """The stage's camera, walls and shading (its texture drawn from ``texture_seed``)."""
+        shading = render.Shading(texture=self.texture, texture_period_m=self.texture_period_m,
+                                 texture_seed=texture_seed, wall_dark=self.wall_dark,
+                                 wall_light=self.wall_light)
+        walls = arena.arena_walls(self.arena_width_m, self.arena_height_m)
+        return Eye(render.Camera(noise_std=self.camera_noise), walls, shading)
 
     def centre_distance(self, gap_m):
         """Centre-to-centre distance of two robots whose shells are ``gap_m`` apart."""
@@ -252,17 +261,12 @@ def _simulate(scene, label, speed_cm_s, heading, xy, frames, params, entropy, se
     ``hook`` (a :class:`CourseRecorder`) sees repeat 0 of every frame.
     """
     repeats, total = xy.shape[:2]
-    cam = render.Camera(noise_std=scene.camera_noise)
-    walls = np.ascontiguousarray(arena.arena_walls(scene.arena_width_m, scene.arena_height_m))
+    sight = Sight(scene.eye(seed), params, repeats)
     pose = np.array([[scene.observer_x_m, scene.observer_y_m, heading]])
     discs = np.array([[scene.observer_x_m, scene.observer_y_m, scene.robot_radius_m,
                        scene.robot_gray], [0.0, 0.0, scene.robot_radius_m, scene.robot_gray]])
     own = np.zeros(1, np.int64)
-    options = dict(texture=scene.texture, texture_period_m=scene.texture_period_m,
-                   texture_seed=seed, wall_dark=scene.wall_dark, wall_light=scene.wall_light)
-    vision = neural.VisionSystem(params, repeats, cam.height, cam.width)
     keys = _noise_keys(entropy, repeats)
-    views = np.empty((repeats, cam.height, cam.width), np.uint8)
     potentials = np.zeros((repeats, total, 4))
     spikes = np.zeros((repeats, total, 4), np.int64)
     pattern = np.zeros((repeats, total), np.int8)
@@ -271,12 +275,11 @@ def _simulate(scene, label, speed_cm_s, heading, xy, frames, params, entropy, se
         # one scene per repeat: a shared scene would show every repeat's stimulus
         for r in range(repeats):
             discs[1, :2] = xy[r, f]
-            views[r] = render.render_views(cam, pose, discs, walls, own,
-                                           noise_key=keys[r] + f, **options)[0]
-        out = vision.step(views, record=0 if hook is not None and hook.wants_layers(f) else None)
+            sight.look_alone(r, pose[0], discs, own, keys[r] + f)
+        out = sight.see(record=0 if hook is not None and hook.wants_layers(f) else None)
         if hook is not None:
             discs[1, :2] = xy[0, f]
-            hook.frame(f, pose, discs, views, out)
+            hook.frame(f, pose, discs, sight.views, out)
         potentials[:, f], spikes[:, f] = out.potentials, out.spikes
         pattern[:, f], collision[:, f] = out.pattern, out.collision
     if hook is not None:

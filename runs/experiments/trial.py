@@ -20,6 +20,7 @@ import arena
 import neural
 import render
 from runs.experiments.onsets import OnsetLog
+from runs.experiments.pipeline import Eye, Sight
 
 __all__ = ["TrialConfig", "TrialResult", "run_trial", "Trial"]
 
@@ -198,16 +199,16 @@ class Trial:
             self.arena_config, arena.rule_set(names[0]),
             alternatives={name: arena.rule_set(name) for name in names[1:]})
         self.camera = render.Camera(noise_std=c.camera_noise)
-        self.vision = neural.VisionSystem(c.vision_params(), n, self.camera.height,
-                                          self.camera.width)
-        self.walls = np.ascontiguousarray(self.world.walls, dtype=np.float64)
+        shading = render.Shading(texture=c.texture, texture_period_m=c.texture_period_m,
+                                 texture_seed=c.seed, wall_dark=c.wall_dark,
+                                 wall_light=c.wall_light)
+        self.sight = Sight(Eye(self.camera, self.world.walls, shading), c.vision_params(), n)
+        self.vision = self.sight.vision
+        self.walls = self.sight.eye.walls
         self.discs = np.zeros((n, 4))
         self.discs[:, 2] = self.arena_config.robot_radius_m
         self.discs[:, 3] = c.robot_gray
         self.own = np.arange(n, dtype=np.int64)
-        self.render_options = dict(shading=render.Shading(
-            texture=c.texture, texture_period_m=c.texture_period_m, texture_seed=c.seed,
-            wall_dark=c.wall_dark, wall_light=c.wall_light))
         self.onsets = OnsetLog(n, c.fps, self.vision.params.recognition.window_frames,
                                self.arena_config.wheel_base_m)
         self.explanations = []  # one per recorded event: a dict for avoidances, else None
@@ -222,13 +223,12 @@ class Trial:
         poses = self.world.poses()
         self.discs[:, :2] = poses[:, :2]
         key = (self.config.seed << 32) | self.frame
-        self.views = render.render_views(self.camera, poses, self.discs, self.walls, self.own,
-                                         noise_key=key, **self.render_options)
+        self.views = self.sight.look_shared(poses, self.discs, self.own, key)
         return self.views
 
     def see(self) -> neural.VisionOutput:
         """The vision system on the views (one call); layer maps of ``self.record``."""
-        self.out = self.vision.step(self.views, record=self.record)
+        self.out = self.sight.see(record=self.record)
         return self.out
 
     def control(self) -> None:

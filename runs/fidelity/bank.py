@@ -19,8 +19,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-import arena
-import render
 from runs.experiments import openloop
 
 __all__ = ["BankSpec", "Course", "TURN_RATES_RAD_S", "course_list", "render_bank"]
@@ -161,11 +159,8 @@ def _render(scene, observer, stimulus, keys, seed):
     """(T, R, H, W) uint8 views of every repeat; stimulus None (nobody else) or
     'ahead' (a robot parked 20 cm in front of the observer)."""
     r, t = observer.shape[:2]
-    cam = render.Camera(noise_std=scene.camera_noise)
-    walls = np.ascontiguousarray(arena.arena_walls(scene.arena_width_m, scene.arena_height_m))
-    shading = render.Shading(texture=scene.texture, texture_period_m=scene.texture_period_m,
-                             texture_seed=seed, wall_dark=scene.wall_dark,
-                             wall_light=scene.wall_light)
+    eye = scene.eye(seed)
+    cam = eye.camera
     with_robot = stimulus is not None
     discs = np.array([[0.0, 0.0, scene.robot_radius_m, scene.robot_gray]] * (1 + with_robot))
     own = np.zeros(1, np.int64)
@@ -178,8 +173,7 @@ def _render(scene, observer, stimulus, keys, seed):
                 discs[1, :2] = pose[:2] + 0.24 * np.array([math.cos(pose[2]), math.sin(pose[2])])
             elif with_robot:
                 discs[1, :2] = stimulus[k, f]
-            out[f, k] = render.render_views(cam, pose[None], discs, walls, own,
-                                            noise_key=keys[k] + f, shading=shading)[0]
+            out[f, k] = eye.alone(pose, discs, own, keys[k] + f)
     return out
 
 
