@@ -2,13 +2,11 @@
 paper's qualitative open-loop findings (Section IV.A) on the rendered scenes."""
 
 import csv
-import sys
 
 import numpy as np
 import pytest
 
 from runs.experiments import openloop
-from runs.errors import UserError
 
 NEURONS = ["LGMD1", "LGMD2", "DSN-R", "DSN-L"]
 

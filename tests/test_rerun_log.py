@@ -13,7 +13,7 @@ pytest.importorskip("rerun")
 from rerun.chunk import RrdReader  # noqa: E402
 
 import neural  # noqa: E402
-from runs.recording import rerun_log  # noqa: E402
+from runs.recording import rerun_log, rerun_observers  # noqa: E402
 from runs.cli import main  # noqa: E402
 from runs.experiments.trial import TrialConfig, run_trial  # noqa: E402
 
@@ -64,7 +64,7 @@ def images(data, entity):
 
 def record(path, config, robot=0, **kwargs):
     """``config`` run with a rerun observer on ``path``; the trial's result."""
-    observer = rerun_log.trial_observer(path, config, robot=robot, **kwargs)
+    observer = rerun_observers.trial_observer(path, config, robot=robot, **kwargs)
     result = run_trial(config, records=True, observer=observer, layers_of=robot)
     observer.close()
     return result
@@ -75,7 +75,7 @@ def logged(tmp_path_factory):
     """One trial logged to .rrd, with what the trial itself saw and recorded."""
     path = tmp_path_factory.mktemp("rr") / "trial.rrd"
     seen = {"views": [], "poses": [], "layers": {}}
-    rerun_observer = rerun_log.trial_observer(path, CONFIG, robot=ROBOT, every=EVERY)
+    rerun_observer = rerun_observers.trial_observer(path, CONFIG, robot=ROBOT, every=EVERY)
 
     def observer(trial):
         seen["views"].append(trial.views.copy())
@@ -234,7 +234,7 @@ def test_generic_api_for_open_loop_scenes(tmp_path):
 def test_bad_input_is_a_clear_error(tmp_path, kwargs, needle):
     kwargs = {"path": tmp_path / "x.rrd", **kwargs}
     with pytest.raises(ValueError, match=needle):
-        rerun_log.trial_observer(kwargs.pop("path"), CONFIG, **kwargs)
+        rerun_observers.trial_observer(kwargs.pop("path"), CONFIG, **kwargs)
 
 
 def test_without_rerun_nothing_is_imported(tmp_path):

@@ -27,7 +27,7 @@ def _observer(variant, path, config):
         from runs.recording.trial_video import trial_observer as video_observer
 
         return video_observer(path / "trial.mp4", config)
-    from runs.recording.rerun_log import trial_observer
+    from runs.recording.rerun_observers import trial_observer
 
     return trial_observer(path / f"trial_k{every}.rrd", config, every=every)
 

@@ -118,8 +118,8 @@ def _parser() -> argparse.ArgumentParser:
     video.set_defaults(run=_cmd_video)
 
     from runs.cli import fidelity as cli_fidelity
+    from runs.cli import openloop
     from runs.cli import trials as cli_trials
-    from runs.experiments import openloop
 
     cli_trials.register(sub)
     openloop.register(sub)

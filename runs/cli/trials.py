@@ -44,7 +44,7 @@ def _observed(args, config):
 
             parts.append(video_observer(args.video, config, robot=args.rerun_robot))
         if args.rerun:
-            from runs.recording.rerun_log import trial_observer
+            from runs.recording.rerun_observers import trial_observer
 
             parts.append(trial_observer(args.rerun, config, robot=args.rerun_robot,
                                         every=args.rerun_every,
@@ -56,16 +56,13 @@ def _observed(args, config):
     if not parts:
         yield None
         return
+    from runs.recording.observers import Observers
 
-    def observer(trial):
-        for part in parts:
-            part(trial)
-
+    observer = Observers(parts)
     try:
-        yield parts[0] if len(parts) == 1 else observer
+        yield observer
     finally:
-        for part in parts:
-            part.close()
+        observer.close()
     if args.rerun or args.video:
         print("wrote " + " and ".join(path for path in (args.rerun, args.video) if path))
 

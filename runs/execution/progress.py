@@ -52,6 +52,9 @@ class _TrialProgress:
                         desc=f"{config.model}, {config.robots} robots")
         self._fps = config.fps
 
+    def layers_for(self, frame: int) -> None:
+        return None
+
     def __call__(self, trial) -> None:
         if trial.frame % _EVERY_FRAMES == 0:
             self._bar.update(_EVERY_FRAMES / self._fps)

@@ -267,12 +267,14 @@ def run_trial(config: TrialConfig, records: bool = False, observer=None,
     """Run one trial to its end.
 
     ``observer(trial)`` is called after every frame (``trial.out``,
-    ``trial.views``, ``trial.events`` hold that frame); ``layers_of`` names
-    a robot whose layer maps ``trial.out.layers`` then carries (an observer
-    may change ``trial.record`` to choose for the frames that follow).
+    ``trial.views``, ``trial.events`` hold that frame; it reads them and
+    writes nothing back: runs.recording.observers). ``layers_of`` names a
+    robot whose layer maps ``trial.out.layers`` carries on every frame,
+    unless the observer's ``layers_for(frame)`` chooses frame by frame.
     """
     trial = Trial(config)
     trial.record = layers_of
+    layers_for = getattr(observer, "layers_for", None)
     n, frames = config.robots, config.frames
     rec = None
     if records:
@@ -286,6 +288,8 @@ def run_trial(config: TrialConfig, records: bool = False, observer=None,
         }
     t0 = time.perf_counter()
     for f in range(frames):
+        if layers_for is not None:
+            trial.record = layers_for(f)
         if rec is not None:
             rec["poses"][f] = trial.world.poses()
         trial.step()

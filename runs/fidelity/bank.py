@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from runs.experiments import openloop
+from runs.experiments import openloop, stage
 
 __all__ = ["BankSpec", "Course", "TURN_RATES_RAD_S", "course_list", "render_bank"]
 
@@ -103,9 +103,9 @@ def _stimulus_course(scene, kind, value, crossing, spec, rng):
         speed = spec.angular_speed_cm_s
     else:
         staged = dataclasses.replace(scene, crossing_m=crossing) if crossing else scene
-        starts, ends = openloop._straight_paths(staged, kind, r, rng)
+        starts, ends = stage.straight_paths(staged, kind, r, rng)
         heading, speed = 0.0, value
-    local, lengths = openloop._sample_path(starts, ends, speed, scene.fps)
+    local, lengths = stage.sample_path(starts, ends, speed, scene.fps)
     observer = np.tile([scene.observer_x_m, scene.observer_y_m, heading], (r, local.shape[1], 1))
     return observer, local + scene.observer_xy, lengths
 
@@ -177,9 +177,9 @@ def _render(scene, observer, stimulus, keys, seed):
     return out
 
 
-def render_bank(spec: BankSpec, scene: openloop.Scene | None = None, progress=None) -> list:
+def render_bank(spec: BankSpec, scene: stage.Scene | None = None, progress=None) -> list:
     """Every course of ``course_list(spec)``, rendered: a list of :class:`Course`."""
-    scene = scene or openloop.Scene()
+    scene = scene or stage.Scene()
     bank = []
     for index, (name, kind, value, crossing) in enumerate(course_list(spec)):
         entropy = (spec.seed, _BANK_KEY, index)
@@ -190,7 +190,7 @@ def render_bank(spec: BankSpec, scene: openloop.Scene | None = None, progress=No
         else:
             observer, stimulus, lengths = _stimulus_course(scene, kind, value, crossing, spec, rng)
             count_from = 0
-        frames = _render(scene, observer, stimulus, openloop._noise_keys(entropy, spec.repeats),
+        frames = _render(scene, observer, stimulus, openloop.noise_keys(entropy, spec.repeats),
                          spec.seed)
         bank.append(Course(name, kind, float(value), float(crossing), frames,
                            np.asarray(lengths, np.int64), count_from))

@@ -21,6 +21,7 @@ import numpy as np
 import arena
 import neural
 import render
+from runs.recording.observers import check_robot
 
 __all__ = ["STATE_COLORS_RGB", "TrialVideo", "caption_of", "observer_for", "state_colors_bgr",
            "trial_observer"]
@@ -179,6 +180,9 @@ class _VideoObserver:
     def __init__(self, video: TrialVideo):
         self.video = video
 
+    def layers_for(self, frame: int) -> None:
+        return None  # the video shows no layer maps
+
     def __call__(self, trial) -> None:
         # the views were rendered from the poses before this frame's physics step
         poses = trial.world.previous_poses()
@@ -196,8 +200,6 @@ def observer_for(video: TrialVideo) -> _VideoObserver:
 
 def trial_observer(path, config, robot: int = 0) -> _VideoObserver:
     """The ``--video`` observer of a trial of ``config`` (checks the robot index first)."""
-    if isinstance(robot, bool) or not isinstance(robot, int) or not 0 <= robot < config.robots:
-        raise ValueError(f"the chosen robot (--rerun-robot) must be in [0, {config.robots}), "
-                         f"got {robot!r}")
+    check_robot(robot, config)
     camera = render.Camera(noise_std=config.camera_noise)
     return observer_for(TrialVideo(path, fps=config.fps, robot=robot, camera=camera))
