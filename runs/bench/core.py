@@ -338,8 +338,6 @@ def format_all(result) -> str:
 
 def plot_bench(result, path) -> None:
     """Robot-frames/s against robots and against image size."""
-    import matplotlib.pyplot as plt
-
     from runs.recording.plots import figure
 
     fig, (a, b) = figure(1, 2, figsize=(11, 4))
@@ -365,4 +363,3 @@ def plot_bench(result, path) -> None:
     b.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)

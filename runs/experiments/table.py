@@ -183,9 +183,6 @@ def _plot(rows, path) -> None:
     axes[0].set_ylabel("success rate (95 % Wilson interval)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
 
 
 CSV_COUNTS = ("CwR", "CwP", "ALR", "ATR", "AP", "AN", "HwR", "HwP", "reflex")

@@ -153,9 +153,6 @@ def _plot(path, records, names, literal, chosen) -> None:
     axes[1].set_title("met together by some candidate (white: never)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
 
 
 def literal_record(records) -> dict:

@@ -157,9 +157,6 @@ def plot_explain(rows, stats, path, title="") -> None:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
 
 
 def _panel_context(ax, rows, names):

@@ -132,6 +132,3 @@ def _plot(path, rows, models) -> None:
             ax.set_ylabel("sigma (percentage points)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)

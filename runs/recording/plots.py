@@ -1,4 +1,4 @@
-"""Figures written by the commands (matplotlib, Agg backend)."""
+"""Figures written by the commands (matplotlib Figures saved to files, no pyplot)."""
 
 from __future__ import annotations
 
@@ -16,20 +16,17 @@ __all__ = [
 NEURON_COLORS = ("tab:red", "tab:purple", "tab:blue", "tab:green")
 
 
-def figure(*args, **kwargs):
-    """A matplotlib figure without touching any GUI backend."""
-    import matplotlib
+def figure(nrows=1, ncols=1, figsize=None, **kwargs):
+    """(figure, axes) like ``plt.subplots``, on a Figure of its own: no pyplot, so
+    neither the process's backend nor a user's open figures are touched."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(*args, **kwargs)
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
 def plot_potentials(path, potentials, spikes, params, title="", fps=None) -> None:
     """The paper's Fig. 4: each neuron's potential with its spiking threshold and spikes."""
-    import matplotlib.pyplot as plt
-
     from neural import NEURONS
 
     fps = fps or params.fps
@@ -48,7 +45,6 @@ def plot_potentials(path, potentials, spikes, params, title="", fps=None) -> Non
     axes[0].set_title(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 _POTENTIAL_LIMITS = ((0.45, 1.02), (0.45, 1.02), (-0.02, 1.02), (-1.02, 0.02))
@@ -59,8 +55,6 @@ def plot_potential_grid(path, courses, params, fps=None) -> None:
 
     ``courses``: a list of (title, potentials (T, 4), spikes (T, 4)).
     """
-    import matplotlib.pyplot as plt
-
     from neural import NEURONS
 
     fps = fps or params.fps
@@ -82,7 +76,6 @@ def plot_potential_grid(path, courses, params, fps=None) -> None:
         axes[-1, j].set_xlabel("time (s)")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
-    plt.close(fig)
 
 
 def _boxes(ax, counts, positions=None, width=0.6, colors=NEURON_COLORS) -> None:
@@ -100,8 +93,6 @@ def _boxes(ax, counts, positions=None, width=0.6, colors=NEURON_COLORS) -> None:
 
 def plot_spike_boxes(path, counts, title="") -> None:
     """Fig. 5, one panel: spikes a course of each neuron over the repeats."""
-    import matplotlib.pyplot as plt
-
     from neural import NEURONS
 
     fig, ax = figure(figsize=(5, 3.6))
@@ -111,13 +102,10 @@ def plot_spike_boxes(path, counts, title="") -> None:
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def plot_spike_grid(path, counts, patterns, speeds, title="") -> None:
     """Fig. 5: rows speeds, columns patterns; ``counts[(pattern, speed)]`` is (repeats, 4)."""
-    import matplotlib.pyplot as plt
-
     from neural import NEURONS
 
     fig, axes = figure(len(speeds), len(patterns), figsize=(3.0 * len(patterns),
@@ -138,7 +126,6 @@ def plot_spike_grid(path, counts, patterns, speeds, title="") -> None:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
-    plt.close(fig)
 
 
 def plot_angular(path, angles, counts, title="") -> None:
@@ -146,8 +133,6 @@ def plot_angular(path, angles, counts, title="") -> None:
 
     Top: LGMD1 and LGMD2, bottom: DSN-R and DSN-L, boxes side by side at each angle.
     """
-    import matplotlib.pyplot as plt
-
     from neural import NEURONS
 
     angles = np.asarray(angles, dtype=float)
@@ -166,4 +151,3 @@ def plot_angular(path, angles, counts, title="") -> None:
     axes[0].set_title(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
