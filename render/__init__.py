@@ -6,6 +6,8 @@ Plain arrays in, images out: poses (n, 3), discs (m, 4 or 5), walls (k, 4).
 from render.camera import Camera
 from render.views import render_views
 from render.shading import ROBOT_GRAY, ROBOT_HEIGHT_M, Shading
+from render.texture import TEXTURES
 from render.topdown import topdown
 
-__all__ = ["Camera", "Shading", "render_views", "topdown", "ROBOT_GRAY", "ROBOT_HEIGHT_M"]
+__all__ = ["Camera", "Shading", "TEXTURES", "render_views", "topdown", "ROBOT_GRAY",
+           "ROBOT_HEIGHT_M"]

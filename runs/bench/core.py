@@ -15,6 +15,8 @@ import time
 
 import numpy as np
 
+from runs.experiments.trial import Trial
+
 __all__ = [
     "arena_scene",
     "bench_all",
@@ -30,7 +32,7 @@ __all__ = [
 
 COUNTS = (1, 4, 7, 16, 64)
 SIZES = ((99, 72), (198, 144), (396, 288))
-LOOP_PARTS = ("render", "see", "control", "physics", "count")
+LOOP_PARTS = Trial.PARTS
 #: The split's names for Trial.PARTS, in the words of the per-frame split:
 #: rendering, the neural vision system, behaviours and wheels, Chipmunk, events.
 SPLIT_NAMES = {"render": "render", "see": "neural", "control": "control",

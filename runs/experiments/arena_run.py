@@ -8,6 +8,8 @@ import pathlib
 
 import numpy as np
 
+import neural
+
 from runs.experiments.onsets import EXPLAIN_COLUMNS
 from runs.execution.progress import announce_compile
 from runs.experiments.trial import TrialConfig, TrialResult, run_trial
@@ -50,9 +52,9 @@ def write_frames(path, result: TrialResult) -> None:
         "x": rec["poses"][:, :, 0].ravel(), "y": rec["poses"][:, :, 1].ravel(),
         "heading": rec["poses"][:, :, 2].ravel(),
     }
-    for k, name in enumerate(("LGMD1", "LGMD2", "DSN-R", "DSN-L")):
+    for k, name in enumerate(neural.NEURONS):
         columns[name] = rec["potentials"][:, :, k].ravel()
-    for k, name in enumerate(("LGMD1", "LGMD2", "DSN-R", "DSN-L")):
+    for k, name in enumerate(neural.NEURONS):
         columns[f"spikes_{name}"] = rec["spikes"][:, :, k].ravel()
     columns["pattern"] = rec["pattern"].ravel()
     columns["collision"] = rec["collision"].ravel()

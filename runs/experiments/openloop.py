@@ -224,7 +224,7 @@ def angular_sweep(angles_deg=ANGLES_DEG, speed_cm_s=DEFAULT_SPEED_CM_S, repeats=
 
 # ---------------------------------------------------------------- files
 
-_SPIKE_COLUMNS = ("spikes_LGMD1", "spikes_LGMD2", "spikes_DSN-R", "spikes_DSN-L")
+_SPIKE_COLUMNS = tuple(f"spikes_{name}" for name in neural.NEURONS)
 
 
 def write_rows(path, header, rows) -> None:

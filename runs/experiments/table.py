@@ -118,7 +118,7 @@ def _markdown(rows, by_rules=None) -> str:
         if name != RULES[0]:
             lines += [f"# The same trials under the rule set '{name}'", ""]
             lines += _rate_tables(other, f" ({name} rules)")
-    keys = ["CwR", "CwP", "ALR", "ATR", "AP", "AN", "HwR", "HwP", "reflex"]
+    keys = list(CSV_COUNTS)
     lines += ["## Every count", "",
               "| model | robots | speed (cm/s) | minutes | " + " | ".join(keys) + " |",
               "|" + "---|" * (4 + len(keys))]
@@ -185,7 +185,7 @@ def _plot(rows, path) -> None:
     fig.savefig(path, dpi=110)
 
 
-CSV_COUNTS = ("CwR", "CwP", "ALR", "ATR", "AP", "AN", "HwR", "HwP", "reflex")
+CSV_COUNTS = arena.COUNT_KEYS
 CSV_COLUMNS = ("model", "robots", "speed_cm_s", "seeds", "minutes", *CSV_COUNTS,
                "sr1", "sr1_low", "sr1_high", "sr2", "sr2_low", "sr2_high")
 #: timing.csv: how long the rows took, apart, so that the results of two

@@ -24,7 +24,7 @@ from runs.experiments.pipeline import Eye, Sight
 
 __all__ = ["TrialConfig", "TrialResult", "run_trial", "Trial"]
 
-TEXTURES = ("stripes", "checkers", "random")
+TEXTURES = tuple(render.TEXTURES)
 
 
 def _fail(name, value, what):

@@ -21,8 +21,7 @@ from runs.execution.progress import announce_compile
 __all__ = ["VideoSource", "open_video", "read_gray_video", "run_video", "write_gray_video",
            "write_neuron_csv"]
 
-COLUMNS = ("frame", "time_s", "LGMD1", "LGMD2", "DSN-R", "DSN-L",
-           "spikes_LGMD1", "spikes_LGMD2", "spikes_DSN-R", "spikes_DSN-L",
+COLUMNS = ("frame", "time_s", *neural.NEURONS, *(f"spikes_{n}" for n in neural.NEURONS),
            "pattern", "collision")
 
 
