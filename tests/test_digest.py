@@ -20,9 +20,9 @@ from runs.experiments.trial import TrialConfig, run_trial
 #: contraction and reassociation may round differently on another vector unit.
 EXPECTED = {
     "rocketlake": {
-        "trial_literal": "ac9633490dfe78da",
-        "trial_calibrated": "db77ff131470b450",
-        "trial_efference_7": "3f573b11ef7034ab",
+        "trial_literal": "828f7089579b4bf4",
+        "trial_calibrated": "e6e9005d7104bb4b",
+        "trial_efference_7": "ad80a59117b335ea",
         "openloop": "5593ebe25724e129",
         "angular": "944d8cdeb2588f8a",
         "video": "56bc9d47a1ed4dbf",
@@ -51,6 +51,7 @@ def _trial(config) -> str:
     result = run_trial(config, records=True)
     summary = result.summary()
     summary.pop("wall_seconds")
+    summary.pop("config")  # the input, not a result: a new config field must not move it
     records = [result.records[k] for k in sorted(result.records)]
     return _hash(summary, [list(e) for e in result.events], result.explanations, *records)
 
