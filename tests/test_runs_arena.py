@@ -75,7 +75,6 @@ def test_arena_command_writes_summary_and_events(tmp_path, capsys):
     assert summary["model"] == "lgmd2" and summary["robots"] == 3 and summary["frames"] == 180
     assert {"AP", "CwP", "ALR", "ATR", "CwR"} <= set(summary["counts"])
     rows = list(csv.DictReader(open(out / "events.csv")))
-    assert list(rows[0]) if rows else True
     with open(out / "events.csv") as handle:
         assert next(csv.reader(handle))[:4] == ["frame", "robot", "event", "cause"]
     assert len(rows) == sum(summary["counts"].values())
@@ -135,3 +134,15 @@ def test_demo_runs(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "SR1" in out and "SR2" in out
     assert (tmp_path / "d" / "summary.json").is_file()
+
+
+def test_the_field_of_view_has_one_source():
+    from runs.experiments.trial import Trial
+
+    config = TrialConfig(robots=2, minutes=0.01, field_of_view_deg=90.0)
+    trial = Trial(config)
+    assert trial.camera.fov_deg == trial.arena_config.field_of_view_deg == 90.0
+    assert config.camera().fov_deg == 90.0
+    trial.step()
+    default = Trial(TrialConfig(robots=2, minutes=0.01))
+    assert default.camera.fov_deg == default.arena_config.field_of_view_deg == 70.0

@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 import arena
-import neural
 import render
+from runs.experiments.pipeline import Eye, Sight
 from runs.experiments.trial import TrialConfig
 
 __all__ = ["REPLAY_FRAMES", "SCENES", "replay_config", "replay_onsets"]
@@ -28,34 +28,37 @@ REPLAY_FRAMES = 45
 SCENES = ("recorded", "no_robots", "plain_walls", "neither")
 
 
-def _shadings(config: TrialConfig):
+def _eyes(config: TrialConfig):
+    """The trial's eye, and the same with plain walls (the texture's mean gray)."""
     look = dict(texture=config.texture, texture_period_m=config.texture_period_m,
                 texture_seed=config.seed, wall_dark=config.wall_dark,
                 wall_light=config.wall_light)
     mean = 0.5 * (config.wall_dark + config.wall_light)
     plain = {**look, "wall_dark": mean, "wall_light": mean}
-    return render.Shading(**look), render.Shading(**plain)
+    stage = config.arena_config()
+    walls = arena.arena_walls(stage.width_m, stage.height_m)
+    camera = config.camera()
+    return Eye(camera, walls, render.Shading(**look)), Eye(camera, walls, render.Shading(**plain))
 
 
-def _views(camera, poses, walls, discs, robot, frame, seed, textured, plain):
+def _views(eyes, poses, discs, robot, frame, seed):
     """Robot ``robot``'s view of one frame in the four SCENES, (4, H, W).
 
     Every observer is rendered so that the robot keeps its own camera noise
     (which depends on its index among the observers); only its view is kept.
     """
+    textured, plain = eyes
     n = poses.shape[0]
     own_all = np.arange(n, dtype=np.int64)
     own_alone = np.full(n, -1, np.int64)
     own_alone[robot] = 0
     alone = np.ascontiguousarray(discs[robot:robot + 1])
     key = (seed << 32) | frame
-    out = []
-    for shading, scene_discs, own in ((textured, discs, own_all), (textured, alone, own_alone),
-                                      (plain, discs, own_all), (plain, alone, own_alone)):
-        view = render.render_views(camera, poses, scene_discs, walls, own, noise_key=key,
-                                   shading=shading)
-        out.append(view[robot])
-    return np.stack(out)
+    return np.stack([eye.shared(poses, scene_discs, own, key)[robot]
+                     for eye, scene_discs, own in ((textured, discs, own_all),
+                                                   (textured, alone, own_alone),
+                                                   (plain, discs, own_all),
+                                                   (plain, alone, own_alone))])
 
 
 def replay_onsets(config: TrialConfig, poses, onsets, frames_back=REPLAY_FRAMES,
@@ -71,24 +74,20 @@ def replay_onsets(config: TrialConfig, poses, onsets, frames_back=REPLAY_FRAMES,
     if not onsets:
         return np.zeros((0, len(SCENES)), bool)
     n = poses.shape[1]
-    camera = render.Camera(noise_std=config.camera_noise)
-    walls = np.ascontiguousarray(arena.arena_walls(0.70, 0.55))
+    eyes = _eyes(config)
     discs = np.zeros((n, 4))
-    discs[:, 2] = arena.ArenaConfig().robot_radius_m
+    discs[:, 2] = config.arena_config().robot_radius_m
     discs[:, 3] = config.robot_gray
-    textured, plain = _shadings(config)
-    batch = len(onsets) * len(SCENES)
-    vision = neural.VisionSystem(config.vision_params(), batch, camera.height, camera.width)
-    frames = np.empty((batch, camera.height, camera.width), np.uint8)
+    sight = Sight(eyes[0], config.vision_params(), len(onsets) * len(SCENES))
     fired = np.zeros((len(onsets), len(SCENES)), bool)
     for k in range(frames_back):
         for j, (f, robot) in enumerate(onsets):
             t = max(f - frames_back + 1 + k, 0)
             frame_poses = np.ascontiguousarray(poses[t], dtype=np.float64)
             discs[:, :2] = frame_poses[:, :2]
-            frames[j * 4:(j + 1) * 4] = _views(camera, frame_poses, walls, discs, robot, t,
-                                               config.seed, textured, plain)
-        out = vision.step(frames)
+            sight.views[j * 4:(j + 1) * 4] = _views(eyes, frame_poses, discs, robot, t,
+                                                    config.seed)
+        out = sight.see()
         if k == frames_back - 1:
             fired[:] = out.collision.reshape(len(onsets), len(SCENES))
         if progress is not None:

@@ -68,6 +68,10 @@ class TrialConfig:
     faster than that); see arena.behaviour."""
     turn_limit_rad_s: float = 0.2
     """The yaw rate where 'rate_limit' and 'efference' act, rad/s."""
+    field_of_view_deg: float = 70.0
+    """The camera's horizontal field of view (paper Section III: 70 degrees): what
+    each robot sees (render.Camera) and what the ground truth calls "in view"
+    (arena.ArenaConfig) are both this one value."""
     vision: tuple = field(default=())
     """Vision parameter overrides as (dotted name, value) pairs, e.g. (("lgmd1.k_sig", 0.4),)."""
 
@@ -99,12 +103,22 @@ class TrialConfig:
             _fail("turn_limit_rad_s", self.turn_limit_rad_s, "a number in [0, 100] (rad/s)")
         if not _number(self.fps) or not 1 <= self.fps <= 1000:
             _fail("fps", self.fps, "a number in [1, 1000]")
+        if not _number(self.field_of_view_deg) or not 10 <= self.field_of_view_deg <= 170:
+            _fail("field_of_view_deg", self.field_of_view_deg, "a number in [10, 170] (degrees)")
         object.__setattr__(self, "vision", tuple(tuple(p) for p in dict(self.vision).items()))
         self.vision_params()  # unknown or out-of-range overrides fail here, before any trial
 
     @property
     def frames(self) -> int:
         return max(1, round(self.minutes * 60.0 * self.fps))
+
+    def camera(self) -> render.Camera:
+        """Every robot's camera: the field of view and the sensor noise of the trial."""
+        return render.Camera(fov_deg=self.field_of_view_deg, noise_std=self.camera_noise)
+
+    def arena_config(self) -> arena.ArenaConfig:
+        return arena.ArenaConfig(n_robots=self.robots, fps=self.fps,
+                                 field_of_view_deg=self.field_of_view_deg)
 
     def vision_params(self) -> neural.VisionParams:
         base = neural.VisionParams(model=self.model, fps=self.fps)
@@ -188,7 +202,7 @@ class Trial:
     def __init__(self, config: TrialConfig):
         self.config = c = config
         n = c.robots
-        self.arena_config = arena.ArenaConfig(n_robots=n, fps=c.fps)
+        self.arena_config = c.arena_config()
         self.world = arena.World(self.arena_config, seed=c.seed)
         behaviour = arena.BehaviourParams(speed_cm_s=c.speed_cm_s, gain_w=c.steer_gain,
                                           tracking=c.tracking,
@@ -198,7 +212,7 @@ class Trial:
         self.recorder = arena.EventRecorder(
             self.arena_config, arena.rule_set(names[0]),
             alternatives={name: arena.rule_set(name) for name in names[1:]})
-        self.camera = render.Camera(noise_std=c.camera_noise)
+        self.camera = c.camera()
         shading = render.Shading(texture=c.texture, texture_period_m=c.texture_period_m,
                                  texture_seed=c.seed, wall_dark=c.wall_dark,
                                  wall_light=c.wall_light)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-import render
 from runs.recording.observers import check_every, check_robot
 from runs.recording.rerun_log import TrialLogger, check_window
 
@@ -58,7 +57,7 @@ def trial_observer(path, config, robot: int = 0, every: int = 1,
     check_every(every)
     window = check_window("--rerun-window", window)
     logger = TrialLogger(path, robot=robot, every=every, fps=config.fps,
-                         camera=render.Camera(noise_std=config.camera_noise), window=window)
+                         camera=config.camera(), window=window)
     return observer_for(logger)
 
 

@@ -201,5 +201,5 @@ def observer_for(video: TrialVideo) -> _VideoObserver:
 def trial_observer(path, config, robot: int = 0) -> _VideoObserver:
     """The ``--video`` observer of a trial of ``config`` (checks the robot index first)."""
     check_robot(robot, config)
-    camera = render.Camera(noise_std=config.camera_noise)
+    camera = config.camera()
     return observer_for(TrialVideo(path, fps=config.fps, robot=robot, camera=camera))
