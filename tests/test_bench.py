@@ -2,7 +2,7 @@
 
 import json
 
-from runs.bench import core as bench
+from runs import bench
 from runs.cli import main
 
 

@@ -59,7 +59,7 @@ def profile_argument(parser) -> None:
 
 
 def _cmd_bench(args) -> int:
-    from runs.bench import core as bench
+    from runs import bench
 
     from runs.cli import checks
     from runs.execution.outputs import writable_file

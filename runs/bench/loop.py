@@ -1,0 +1,156 @@
+"""The whole closed loop: throughput, real-time factor, the per-frame split by part and
+the Python 'glue' around the compiled kernels; a worker's peak memory."""
+
+from __future__ import annotations
+
+import contextlib
+import time
+
+from runs.bench.kernels import COUNTS
+from runs.experiments.trial import Trial
+
+__all__ = ['LOOP_PARTS', 'SPLIT_NAMES', 'bench_loop', 'format_loop', 'kernel_clock', 'peak_memory_mb']
+
+
+LOOP_PARTS = Trial.PARTS
+
+
+#: The split's names for Trial.PARTS, in the words of the per-frame split:
+#: rendering, the neural vision system, behaviours and wheels, Chipmunk, events.
+SPLIT_NAMES = {"render": "render", "see": "neural", "control": "control",
+               "physics": "physics", "count": "events"}
+
+
+def _timed_frame(trial, totals):
+    """One closed-loop frame, its parts (Trial.PARTS) timed one by one."""
+    clock = time.perf_counter
+    last = clock()
+    for part in trial.PARTS:
+        getattr(trial, part)()
+        now = clock()
+        totals[part] += now - last
+        last = now
+
+
+#: The compiled work of a frame: numba kernels and Chipmunk's solver, by the
+#: module attribute through which the loop calls them.
+KERNELS = (
+    ("render", "render.views", "render_kernel"),
+    ("neural", "neural.kernels", "vision_step"),
+    ("control", "arena.behaviour", "behaviour_step"),
+)
+
+
+@contextlib.contextmanager
+def kernel_clock(totals):
+    """Accumulate the time spent inside the compiled kernels while active."""
+    import importlib
+
+    import pymunk
+
+    clock = time.perf_counter
+    patched = []
+
+    def timed(name, function):
+        def wrapper(*args, **kwargs):
+            t0 = clock()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                totals[name] = totals.get(name, 0.0) + clock() - t0
+        return wrapper
+
+    try:
+        for name, module_name, attribute in KERNELS:
+            module = importlib.import_module(module_name)
+            original = getattr(module, attribute)
+            setattr(module, attribute, timed(name, original))
+            patched.append((module, attribute, original))
+        original_step = pymunk.Space.step
+        pymunk.Space.step = timed("physics", original_step)
+        patched.append((pymunk.Space, "step", original_step))
+        yield totals
+    finally:
+        for owner, attribute, original in reversed(patched):
+            setattr(owner, attribute, original)
+
+
+def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
+    """The whole closed loop per robot count: throughput, real-time factor, per-frame split.
+
+    Three passes of ``frames`` frames: the loop as trials run it (best of four
+    blocks) for the throughput; every part of a frame (Trial.PARTS) timed for
+    the split; and the compiled kernels clocked (``kernel_clock``), 'glue'
+    being the frame minus its kernels: the Python around them.
+    """
+    from runs.experiments.trial import Trial, TrialConfig
+
+    rows = []
+    for n in counts:
+        config = TrialConfig(robots=n, speed_cm_s=speed_cm_s, seed=1, minutes=600.0)
+        trial = Trial(config)
+        for _ in range(30):  # compile / load caches, leave the start-up transient
+            trial.step()
+        block = max(1, frames // 4)
+        loop = float("inf")
+        for _ in range(4):  # the best block: least disturbed by the rest of the machine
+            t0 = time.perf_counter()
+            for _ in range(block):
+                trial.step()
+            loop = min(loop, (time.perf_counter() - t0) / block)
+        totals = dict.fromkeys(LOOP_PARTS, 0.0)
+        for _ in range(frames):
+            _timed_frame(trial, totals)
+        split = {SPLIT_NAMES[part]: 1e6 * totals[part] / frames for part in LOOP_PARTS}
+        best = None
+        for _ in range(4):
+            kernels = {}
+            t0 = time.perf_counter()
+            with kernel_clock(kernels):
+                for _ in range(block):
+                    trial.step()
+            clocked = (time.perf_counter() - t0) / block
+            if best is None or clocked < best[0]:
+                best = (clocked, kernels)
+        clocked, kernels = best
+        kernel_us = {k: 1e6 * v / block for k, v in kernels.items()}
+        # Python is everything outside the compiled kernels
+        split["glue"] = max(0.0, 1e6 * clocked - sum(kernel_us.values()))
+        rows.append({
+            "n": n,
+            "frame_us": 1e6 * loop,
+            "robot_frames_per_s": n / loop,
+            "real_time_factor": (1.0 / config.fps) / loop,
+            "hour_seconds": 108_000 * loop,
+            "split_us": split,
+            "kernel_us": kernel_us,
+            "glue_fraction": split["glue"] / (1e6 * clocked),
+        })
+    return rows
+
+
+def peak_memory_mb(robots=7, minutes=1.0) -> float:
+    """Peak resident memory of a fresh worker process running one trial."""
+    import subprocess
+    import sys
+
+    code = ("import resource; from runs.experiments.trial import TrialConfig, run_trial; "
+            f"run_trial(TrialConfig(robots={robots}, minutes={minutes}, seed=1)); "
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return int(out.stdout.split()[-1]) / 1024.0
+
+
+def format_loop(rows) -> str:
+    parts = (*(SPLIT_NAMES[p] for p in LOOP_PARTS), "glue")
+    lines = ["whole closed loop (one core); split in us per frame by part of the loop; "
+             "glue: Python outside the compiled kernels (numba, Chipmunk)",
+             f"{'robots':>7} {'us/frame':>9} {'robot-frames/s':>15} {'x real time':>12} "
+             f"{'1 h takes':>10} " + " ".join(f"{p:>8}" for p in parts) + f" {'glue %':>7}"]
+    for row in rows:
+        split = row["split_us"]
+        lines.append(f"{row['n']:>7} {row['frame_us']:>9.0f} {row['robot_frames_per_s']:>15,.0f} "
+                     f"{row['real_time_factor']:>12.1f} {row['hour_seconds']:>9.1f}s "
+                     + " ".join(f"{split[p]:>8.1f}" for p in parts)
+                     + f" {100 * row['glue_fraction']:>6.0f}%")
+    return "\n".join(lines)
