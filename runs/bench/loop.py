@@ -1,5 +1,5 @@
 """The whole closed loop: throughput, real-time factor, the per-frame split by part and
-the Python 'glue' around the compiled kernels; a worker's peak memory."""
+the loop's own Python ('glue') around its subsystems; a worker's peak memory."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import time
 from runs.bench.kernels import COUNTS
 from runs.experiments.trial import Trial
 
-__all__ = ['LOOP_PARTS', 'SPLIT_NAMES', 'bench_loop', 'format_loop', 'kernel_clock', 'peak_memory_mb']
+__all__ = ['LOOP_PARTS', 'SPLIT_NAMES', 'bench_loop', 'format_loop', 'peak_memory_mb', 'subsystem_clock']
 
 
 LOOP_PARTS = Trial.PARTS
@@ -32,24 +32,23 @@ def _timed_frame(trial, totals):
         last = now
 
 
-#: The compiled work of a frame: numba kernels and Chipmunk's solver, by the
-#: module attribute through which the loop calls them.
-KERNELS = (
-    ("render", "render.views", "render_kernel"),
-    ("neural", "neural.kernels", "vision_step"),
-    ("control", "arena.behaviour", "behaviour_step"),
+#: The calls of a frame that hold its compiled work (numba kernels, Chipmunk), by
+#: the part they serve and where the trial holds them: the renderer, the vision
+#: system, the behaviours and the physics. Each is timed on this trial's own
+#: objects, so that no library is patched.
+SUBSYSTEMS = (
+    ("render", ("sight", "eye"), "shared"),
+    ("neural", ("sight", "vision"), "step"),
+    ("control", ("ctrl",), "step"),
+    ("physics", ("world",), "step"),
 )
 
 
 @contextlib.contextmanager
-def kernel_clock(totals):
-    """Accumulate the time spent inside the compiled kernels while active."""
-    import importlib
-
-    import pymunk
-
+def subsystem_clock(trial, totals):
+    """Accumulate, while active, the time ``trial`` spends inside each subsystem call."""
     clock = time.perf_counter
-    patched = []
+    wrapped = []
 
     def timed(name, function):
         def wrapper(*args, **kwargs):
@@ -61,18 +60,16 @@ def kernel_clock(totals):
         return wrapper
 
     try:
-        for name, module_name, attribute in KERNELS:
-            module = importlib.import_module(module_name)
-            original = getattr(module, attribute)
-            setattr(module, attribute, timed(name, original))
-            patched.append((module, attribute, original))
-        original_step = pymunk.Space.step
-        pymunk.Space.step = timed("physics", original_step)
-        patched.append((pymunk.Space, "step", original_step))
+        for name, path, attribute in SUBSYSTEMS:
+            owner = trial
+            for step in path:
+                owner = getattr(owner, step)
+            setattr(owner, attribute, timed(name, getattr(owner, attribute)))
+            wrapped.append((owner, attribute))
         yield totals
     finally:
-        for owner, attribute, original in reversed(patched):
-            setattr(owner, attribute, original)
+        for owner, attribute in wrapped:
+            delattr(owner, attribute)  # the instance attribute goes; the method shows again
 
 
 def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
@@ -80,8 +77,9 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
 
     Three passes of ``frames`` frames: the loop as trials run it (best of four
     blocks) for the throughput; every part of a frame (Trial.PARTS) timed for
-    the split; and the compiled kernels clocked (``kernel_clock``), 'glue'
-    being the frame minus its kernels: the Python around them.
+    the split; and the subsystem calls clocked (``subsystem_clock``), 'glue'
+    being the frame minus those calls: the loop's own Python. The calls are timed
+    on the trial's own objects; no module or class is patched.
     """
     from runs.experiments.trial import Trial, TrialConfig
 
@@ -106,7 +104,7 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
         for _ in range(4):
             kernels = {}
             t0 = time.perf_counter()
-            with kernel_clock(kernels):
+            with subsystem_clock(trial, kernels):
                 for _ in range(block):
                     trial.step()
             clocked = (time.perf_counter() - t0) / block
@@ -114,7 +112,7 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
                 best = (clocked, kernels)
         clocked, kernels = best
         kernel_us = {k: 1e6 * v / block for k, v in kernels.items()}
-        # Python is everything outside the compiled kernels
+        # glue: the loop's Python outside the renderer, vision, behaviour and physics calls
         split["glue"] = max(0.0, 1e6 * clocked - sum(kernel_us.values()))
         rows.append({
             "n": n,
@@ -144,7 +142,7 @@ def peak_memory_mb(robots=7, minutes=1.0) -> float:
 def format_loop(rows) -> str:
     parts = (*(SPLIT_NAMES[p] for p in LOOP_PARTS), "glue")
     lines = ["whole closed loop (one core); split in us per frame by part of the loop; "
-             "glue: Python outside the compiled kernels (numba, Chipmunk)",
+             "glue: the loop's Python outside the renderer, vision, behaviour and physics calls",
              f"{'robots':>7} {'us/frame':>9} {'robot-frames/s':>15} {'x real time':>12} "
              f"{'1 h takes':>10} " + " ".join(f"{p:>8}" for p in parts) + f" {'glue %':>7}"]
     for row in rows:
