@@ -1,6 +1,6 @@
 """Synthetic camera clips: looming, receding and translating objects, no renderer.
 
-Used by the tests of the vision system and by ``synvis video --synthetic``.
+Used by the tests of the vision system, the digest test and the benchmarks.
 Objects are drawn anti-aliased (pixel coverage) so that slow motion changes
 gray levels smoothly; mild seeded Gaussian camera noise is added.
 """
