@@ -67,8 +67,7 @@ pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="re
 @pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_stops_the_table_and_resume_finishes_it(tmp_path, signum, code):
     out = tmp_path / "stopped"
-    process = _start(out)
-    kids = _wait_for_first_trial(process, out)
+    process, kids = _running(out)
     t0 = time.monotonic()
     if signum == signal.SIGINT:
         os.killpg(process.pid, signum)  # as a terminal's Ctrl-C: the whole group
@@ -91,10 +90,14 @@ def test_a_signal_stops_the_table_and_resume_finishes_it(tmp_path, signum, code)
         assert (out / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
 
 
-def test_a_second_ctrl_c_does_not_hang(tmp_path):
-    out = tmp_path / "twice"
+def _running(out):
+    """A table started in a subprocess, once its first trial is on disk; its workers."""
     process = _start(out)
-    kids = _wait_for_first_trial(process, out)
+    return process, _wait_for_first_trial(process, out)
+
+
+def test_a_second_ctrl_c_does_not_hang(tmp_path):
+    process, kids = _running(tmp_path / "twice")
     os.killpg(process.pid, signal.SIGINT)
     time.sleep(0.02)
     with contextlib.suppress(ProcessLookupError):
@@ -105,9 +108,7 @@ def test_a_second_ctrl_c_does_not_hang(tmp_path):
 
 
 def test_workers_do_not_outlive_a_killed_parent(tmp_path):
-    out = tmp_path / "killed"
-    process = _start(out)
-    kids = _wait_for_first_trial(process, out)
+    process, kids = _running(tmp_path / "killed")
     os.kill(process.pid, signal.SIGKILL)
     process.wait(10)
     assert not _gone(kids, timeout_s=5.0)
