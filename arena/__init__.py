@@ -13,7 +13,8 @@ A closed-loop frame, as ``runs`` composes it::
     events = rec.update(world, ctrl)
 """
 
-from .behaviour import (
+from .behaviour import Behaviour
+from .behaviour_params import (
     AVOIDING,
     IRRELEVANT,
     LOOMING,
@@ -25,10 +26,11 @@ from .behaviour import (
     TRANSLATION_LEFT,
     TRANSLATION_RIGHT,
     WANDERING,
-    Behaviour,
     BehaviourParams,
 )
-from .drive import motor_powers, powers_to_wheel_speeds, twist_to_wheels, wheels_to_twist
+from .config import ArenaConfig
+from .contacts import ContactEpisode
+from .drive import eq13_wheels, wheels_to_twist
 from .events import (
     COUNT_KEYS,
     Event,
@@ -40,18 +42,17 @@ from .events import (
     wall_travel,
 )
 from .neighbours import nearest_in_view
+from .placement import arena_walls
 from .rules import CONTACT_VIEWS, RULE_SET_NAMES, EventRules, rule_set
-from .world import ArenaConfig, ContactEpisode, World, arena_walls
+from .world import World
 
 __all__ = [
     "ArenaConfig",
     "ContactEpisode",
     "World",
     "arena_walls",
-    "motor_powers",
-    "powers_to_wheel_speeds",
+    "eq13_wheels",
     "wheels_to_twist",
-    "twist_to_wheels",
     "IRRELEVANT",
     "RECESSION",
     "LOOMING",

@@ -1,9 +1,10 @@
 """The robots' motion control (Section II.C): wandering, tracking, avoiding.
 
 Inputs each frame, per robot, as plain arrays (the vision system's outputs,
-never its objects): the recognised ``pattern`` (codes below), the collision
-flag ``Col(t)`` (Eq. 11), the turning response ``TR'`` (Eq. 12) and a
-``stuck`` flag (usually :meth:`arena.World.stuck`).
+never its objects): the recognised ``pattern`` (codes in
+:mod:`arena.behaviour_params`), the collision flag ``Col(t)`` (Eq. 11), the
+turning response ``TR'`` (Eq. 12) and a ``stuck`` flag (usually
+:meth:`arena.World.stuck`).
 
 - WANDERING and TRACKING both drive with Eq. 13 (their only difference is
   the pattern that holds them): ``P_L = g_v v_i + g_w TR'``,
@@ -39,118 +40,23 @@ Same seed, same run. The per-frame work is one batched numba kernel,
 :func:`behaviour_step`, over all robots.
 """
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 from numba import njit
 
-from .drive import CM_PER_M
-from .world import ArenaConfig
+from .behaviour_params import (
+    AVOIDING,
+    IRRELEVANT,
+    TRACKING,
+    TRACKING_MODES,
+    TRANSLATION_LEFT,
+    TRANSLATION_RIGHT,
+    WANDERING,
+    BehaviourParams,
+)
+from .config import ArenaConfig
+from .drive import CM_PER_M, eq13_wheels, wheels_to_twist
 
-__all__ = [
-    "IRRELEVANT",
-    "RECESSION",
-    "LOOMING",
-    "TRANSLATION_RIGHT",
-    "TRANSLATION_LEFT",
-    "PATTERN_NAMES",
-    "WANDERING",
-    "TRACKING",
-    "AVOIDING",
-    "STATE_NAMES",
-    "TRACKING_MODES",
-    "BehaviourParams",
-    "Behaviour",
-    "behaviour_step",
-]
-
-# Motion pattern codes, mirroring the vision system's recognition output.
-IRRELEVANT = 0  # no neuron fires
-RECESSION = 1  # LGMD1 alone fires
-LOOMING = 2  # the LGMDs win the competition
-TRANSLATION_RIGHT = 3  # DSN-R wins
-TRANSLATION_LEFT = 4  # DSN-L wins
-PATTERN_NAMES = ("irrelevant", "recession", "looming", "translation_right", "translation_left")
-
-# Behaviour states.
-WANDERING = 0
-TRACKING = 1
-AVOIDING = 2
-STATE_NAMES = ("wandering", "tracking", "avoiding")
-
-#: How the tracking turn of Eq. 13 is kept from firing the LGMDs (see above).
-TRACKING_MODES = ("literal", "rate_limit", "efference")
-
-
-@dataclass(frozen=True)
-class BehaviourParams:
-    """Motion control constants.
-
-    - ``speed_cm_s`` the initial speed ``v_i`` (the arena tests use 6 and 10).
-    - ``gain_v``, ``gain_w`` the gains ``g_v = 1``, ``g_w = 10`` of Eq. 13
-      (Table I).
-    - ``avoid_wheel_speed_cm_s`` 10 cm/s: the wheels' speed (opposite signs)
-      during the avoidance turn; with the 3.5 cm wheel base that is
-      5.7 rad/s, a turn of pi in 0.55 s (17 frames).
-    - ``avoid_min_turn_rad``, ``avoid_max_turn_rad``: the turn angle range
-      (pi, 1.25 pi], "a radian over pi" in the paper.
-    - ``collision_settle_s`` 0.5 s: after a turn ends, collision flags are
-      ignored this long. The vision system's spike window (N_t frames) and
-      its adaptation still hold the spikes the robot's own fast rotation
-      fired; without a pause every turn ends in a new "collision" and the
-      robot spins on the spot.
-    - ``reflex_refractory_s`` 1 s: after a turn ends the stuck reflex waits
-      this long, so a robot still touching the obstacle it just turned away
-      from drives off instead of turning again on the spot.
-    - ``tracking`` one of ``TRACKING_MODES`` (module docstring), with
-      ``turn_limit_rad_s`` (the yaw rate where it acts) and
-      ``efference_hold_s`` 0.15 s (the spike window of N_t = 4 frames and
-      one more: spikes a turn fired stay in the window that long).
-    """
-
-    speed_cm_s: float = 6.0
-    gain_v: float = 1.0
-    gain_w: float = 10.0
-    avoid_wheel_speed_cm_s: float = 10.0
-    avoid_min_turn_rad: float = math.pi
-    avoid_max_turn_rad: float = 1.25 * math.pi
-    collision_settle_s: float = 0.5
-    reflex_refractory_s: float = 1.0
-    tracking: str = "literal"
-    turn_limit_rad_s: float = 0.2
-    efference_hold_s: float = 0.15
-
-    def __post_init__(self):
-        if self.tracking not in TRACKING_MODES:
-            raise ValueError(f"BehaviourParams.tracking must be one of "
-                             f"{', '.join(TRACKING_MODES)}, got {self.tracking!r}")
-        for name in ("turn_limit_rad_s", "efference_hold_s"):
-            value = getattr(self, name)
-            if not (_is_number(value) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"BehaviourParams.{name} must be a finite number >= 0, "
-                                 f"got {value!r}")
-        for name in ("speed_cm_s", "gain_v", "gain_w"):
-            value = getattr(self, name)
-            if not (_is_number(value) and math.isfinite(value)):
-                raise ValueError(f"BehaviourParams.{name} must be a finite number, got {value!r}")
-        for name in ("avoid_wheel_speed_cm_s", "avoid_min_turn_rad", "reflex_refractory_s",
-                     "collision_settle_s"):
-            value = getattr(self, name)
-            if not (_is_number(value) and math.isfinite(value) and value > 0):
-                raise ValueError(
-                    f"BehaviourParams.{name} must be a finite number > 0, got {value!r}"
-                )
-        top = self.avoid_max_turn_rad
-        if not (_is_number(top) and math.isfinite(top) and top >= self.avoid_min_turn_rad):
-            raise ValueError(
-                f"BehaviourParams.avoid_max_turn_rad must be >= avoid_min_turn_rad "
-                f"({self.avoid_min_turn_rad}), got {top!r}"
-            )
-
-
-def _is_number(value):
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+__all__ = ["Behaviour", "behaviour_step"]
 
 
 class Behaviour:
@@ -177,25 +83,10 @@ class Behaviour:
             raise ValueError(f"n_robots must be an integer >= 1, got {n_robots!r}")
         n = self.n_robots = int(n_robots)
         self._rng = np.random.default_rng(seed)
-        turn_wheel_m_s = min(p.avoid_wheel_speed_cm_s / CM_PER_M, cfg.max_speed_m_s)
-        self._turn_rate = 2.0 * turn_wheel_m_s / cfg.wheel_base_m  # rad/s
-        # Eq. 13 and the power map folded into one expression, the same as
-        # drive.powers_to_wheel_speeds(drive.motor_powers(...)):
-        # wheel (m/s) = clip(g_v v_i / 100 +- g_w / 100 * TR', +-top)
-        self._constants = (
-            p.gain_v * p.speed_cm_s / CM_PER_M,  # forward wheel speed, m/s
-            p.gain_w / CM_PER_M,  # wheel speed per unit of TR', m/s
-            cfg.max_speed_m_s,
-            self._turn_rate / cfg.fps,  # turn per frame, rad
-            p.reflex_refractory_s * cfg.fps,  # frames
-            0.5 * cfg.wheel_base_m * cfg.fps,  # wheel m/s per rad a frame
-            p.avoid_min_turn_rad,
-            p.avoid_max_turn_rad,
-            p.collision_settle_s * cfg.fps,  # frames
-            TRACKING_MODES.index(p.tracking),
-            0.5 * p.turn_limit_rad_s * cfg.wheel_base_m,  # steering (m/s) at the limit
-            p.efference_hold_s * cfg.fps,  # frames
-        )
+        turn_wheel_m_s = float(p.avoid_wheel_speed_cm_s / CM_PER_M)
+        self._turn_rate = wheels_to_twist(-turn_wheel_m_s, turn_wheel_m_s, cfg.max_speed_m_s,
+                                          cfg.wheel_base_m)[1]  # rad/s, saturated wheels
+        self._constants = _kernel_constants(p, cfg, self._turn_rate)
         self.state = np.zeros(n, dtype=np.int64)
         self.avoid_onset = np.zeros(n, dtype=bool)
         self.reflex_onset = np.zeros(n, dtype=bool)
@@ -263,6 +154,25 @@ class Behaviour:
         )
 
 
+def _kernel_constants(p, cfg, turn_rate):
+    """:func:`behaviour_step`'s constants, from ``forward`` to ``hold_frames``;
+    Eq. 13's terms in m/s (:mod:`arena.drive`)."""
+    return (
+        p.gain_v * p.speed_cm_s / CM_PER_M,  # forward wheel speed, m/s
+        p.gain_w / CM_PER_M,  # wheel speed per unit of TR', m/s
+        cfg.max_speed_m_s,
+        turn_rate / cfg.fps,  # turn per frame, rad
+        p.reflex_refractory_s * cfg.fps,  # frames
+        0.5 * cfg.wheel_base_m * cfg.fps,  # wheel m/s per rad a frame
+        p.avoid_min_turn_rad,
+        p.avoid_max_turn_rad,
+        p.collision_settle_s * cfg.fps,  # frames
+        TRACKING_MODES.index(p.tracking),
+        0.5 * p.turn_limit_rad_s * cfg.wheel_base_m,  # steering (m/s) at the limit
+        p.efference_hold_s * cfg.fps,  # frames
+    )
+
+
 _BAD_PATTERN = -1
 _BAD_TURNING = -2
 _RATE_LIMIT = 1  # TRACKING_MODES.index
@@ -317,13 +227,12 @@ def behaviour_step(
             state[i] = AVOIDING
             free_frames[i] = 0.0
         else:
-            s = steer * turning[i]
+            s = steer * turning[i]  # Eq. 13's steering term g_w TR', m/s
             fast = abs(s) > steer_limit
             if tracking == _RATE_LIMIT and fast:
                 s = steer_limit if s > 0 else -steer_limit
             calm_frames[i] = 0.0 if fast else calm_frames[i] + 1.0
-            wheels[0, i] = min(max(forward + s, -top), top)
-            wheels[1, i] = min(max(forward - s, -top), top)
+            wheels[0, i], wheels[1, i] = eq13_wheels(forward, s, top)
             state[i] = TRACKING if pattern[i] >= TRANSLATION_RIGHT else WANDERING
             free_frames[i] += 1.0
         remaining[i] = rest

@@ -1,62 +1,58 @@
-"""Colias wheel drive: Eq. 13 motor powers, the power -> wheel speed map, and
-differential-drive kinematics.
+"""Colias wheel drive, compiled: Eq. 13 as wheel speeds, and the body twist
+of a pair of wheel speeds.
 
 The paper gives the motor powers of Eq. 13 without a unit. We read them as
 wheel speeds in cm/s, because the initial speed ``v_i`` they are built from is
 quoted in cm/s (6 and 10 cm/s in the arena tests) and ``g_v = 1``: a robot
 wandering with ``TR' = 0`` then drives at exactly ``v_i``. A power beyond the
-Colias motors' maximum (35 cm/s) saturates, so the map is
+Colias motors' maximum saturates. In m/s, with ``forward = g_v v_i / 100``
+and ``steering = g_w TR' / 100``::
 
-    wheel speed [m/s] = clip(P, -35, 35) / 100.
+    (left, right) = clip(forward + steering, +-top), clip(forward - steering, +-top)
 
-All functions are vectorised over robots and allocate only their outputs.
+These are the only implementations: :func:`arena.behaviour.behaviour_step`
+calls :func:`eq13_wheels`, :class:`arena.World` calls
+:func:`wheels_to_twists` and :class:`arena.Behaviour` calls
+:func:`wheels_to_twist` for its turn rate.
 """
 
 import numpy as np
+from numba import njit
 
-__all__ = [
-    "CM_PER_M",
-    "motor_powers",
-    "powers_to_wheel_speeds",
-    "saturate_wheels",
-    "wheels_to_twist",
-    "twist_to_wheels",
-]
+__all__ = ["CM_PER_M", "eq13_wheels", "wheels_to_twist", "wheels_to_twists"]
 
 CM_PER_M = 100.0
 
 
-def motor_powers(speed_cm_s, turning, gain_v, gain_w):
-    """Eq. 13: ``(P_L, P_R) = (g_v v_i + g_w TR', g_v v_i - g_w TR')`` in cm/s.
+@njit(cache=True)
+def eq13_wheels(forward, steering, top):
+    """Eq. 13: -> (left, right) wheel speeds in m/s, saturated at ``+-top``.
 
-    A positive turning response ``TR'`` speeds up the left wheel and slows
-    the right one, so the robot turns clockwise (to its right).
+    A positive steering term (``TR' > 0``) speeds up the left wheel and
+    slows the right one, so the robot turns clockwise (to its right).
     """
-    forward = gain_v * np.asarray(speed_cm_s, dtype=np.float64)
-    steer = gain_w * np.asarray(turning, dtype=np.float64)
-    return forward + steer, forward - steer
+    left = min(max(forward + steering, -top), top)
+    right = min(max(forward - steering, -top), top)
+    return left, right
 
 
-def powers_to_wheel_speeds(power_cm_s, max_speed_m_s):
-    """Motor power (cm/s of wheel speed) -> saturated wheel speed in m/s."""
-    limit = max_speed_m_s * CM_PER_M
-    return np.clip(power_cm_s, -limit, limit) / CM_PER_M
+@njit(cache=True)
+def wheels_to_twist(left, right, top, base):
+    """Differential drive: wheel speeds (m/s), saturated at ``+-top``, ->
+    (forward m/s, angular rad/s CCW) for wheels ``base`` metres apart."""
+    left = min(max(left, -top), top)
+    right = min(max(right, -top), top)
+    return 0.5 * (left + right), (right - left) / base
 
 
-def saturate_wheels(speed_m_s, max_speed_m_s):
-    """Clip wheel speeds (m/s) to the motors' range ``[-max, max]``."""
-    return np.clip(speed_m_s, -max_speed_m_s, max_speed_m_s)
-
-
-def wheels_to_twist(left_m_s, right_m_s, wheel_base_m):
-    """Differential drive: wheel speeds -> (forward m/s, angular rad/s CCW)."""
-    left = np.asarray(left_m_s, dtype=np.float64)
-    right = np.asarray(right_m_s, dtype=np.float64)
-    return 0.5 * (left + right), (right - left) / wheel_base_m
-
-
-def twist_to_wheels(forward_m_s, angular_rad_s, wheel_base_m):
-    """Inverse of :func:`wheels_to_twist`: -> (left m/s, right m/s)."""
-    half = 0.5 * wheel_base_m * np.asarray(angular_rad_s, dtype=np.float64)
-    forward = np.asarray(forward_m_s, dtype=np.float64)
-    return forward - half, forward + half
+@njit(cache=True)
+def wheels_to_twists(left, right, top, base, speed, omega):
+    """:func:`wheels_to_twist` of every robot into ``speed`` and ``omega``;
+    -> False, writing nothing, when a wheel speed is not finite."""
+    n = left.shape[0]
+    for i in range(n):
+        if not (np.isfinite(left[i]) and np.isfinite(right[i])):
+            return False
+    for i in range(n):
+        speed[i], omega[i] = wheels_to_twist(left[i], right[i], top, base)
+    return True

@@ -3,11 +3,8 @@
 The paper counted events per robot from a top-down video; we count them
 from the exact poses and velocities, with these rules and thresholds.
 
-Field of view
-    Robot ``j`` is in robot ``i``'s view when any part of ``j``'s disc lies
-    within ``i``'s horizontal field of view (``ArenaConfig.field_of_view_deg``,
-    70 degrees, centred on the heading), seen from ``i``'s centre:
-    ``|bearing| <= fov / 2 + asin(r / distance)``. Occlusion is ignored.
+"In view" is :func:`arena.view.in_view`: the field of view of
+``ArenaConfig.field_of_view_deg``, centred on the heading.
 
 Avoidances (classified at their onset frame, one cause each, in this order)
     ALR  a robot in view, no farther than ``view_range_m``, whose predicted
@@ -30,9 +27,8 @@ the frame before the episode started)
     HwR  robot-robot contact, the other robot outside the view (hit from
          behind or the side: not this robot's failure);
     CwP  robot-wall contact, the wall's nearest point within the view
-         widened by ``wall_view_margin_deg`` on each side (30 degrees, the
-         angular radius of a touching robot, so walls and robots are seen
-         alike);
+         widened by ``wall_view_margin_deg`` on each side (see
+         ``EventRules``);
     HwP  robot-wall contact otherwise (pushed or swept into the wall).
 
 Success rates (Table II): ``SR1 = AP / (AP + CwP)``,
@@ -52,8 +48,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .config import ArenaConfig
 from .rules import EventRules
-from .world import ArenaConfig
+from .view import bearing, in_view, robots_in_view
 
 __all__ = [
     "ALR",
@@ -98,24 +95,6 @@ class Event(NamedTuple):
     event: str
     cause: str
     other: int
-
-
-def _bearing(dx, dy, heading):
-    """Angle of (dx, dy) relative to ``heading``, in [-pi, pi)."""
-    return np.mod(np.arctan2(dy, dx) - heading + math.pi, 2 * math.pi) - math.pi
-
-
-def robots_in_view(robot, poses, config):
-    """(n,) bool: which robots are (partly) in ``robot``'s view; and the
-    (n,) distances between centres. The robot itself is never in view."""
-    x, y, heading = poses[robot]
-    dx, dy = poses[:, 0] - x, poses[:, 1] - y
-    dist = np.hypot(dx, dy)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        half_width = np.arcsin(np.minimum(1.0, config.robot_radius_m / dist))
-        seen = np.abs(_bearing(dx, dy, heading)) <= config.half_fov_rad + half_width
-    seen[robot] = False
-    return seen, dist
 
 
 def wall_travel(pose, walls, radius):
@@ -163,8 +142,8 @@ def _wall_in_view(pose, wall, config, rules):
     x0, y0, x1, y1 = wall
     ex, ey = x1 - x0, y1 - y0
     s = min(1.0, max(0.0, ((x - x0) * ex + (y - y0) * ey) / (ex * ex + ey * ey)))
-    bearing = _bearing(x0 + s * ex - x, y0 + s * ey - y, heading)
-    return abs(bearing) <= config.half_fov_rad + math.radians(rules.wall_view_margin_deg)
+    b = bearing(x0 + s * ex - x, y0 + s * ey - y, heading)
+    return in_view(b, config, math.radians(rules.wall_view_margin_deg))
 
 
 def classify_contact(episode, poses, walls, config, rules):
@@ -178,8 +157,7 @@ def classify_contact(episode, poses, walls, config, rules):
     for i, j in ((episode.robot, episode.other_robot), (episode.other_robot, episode.robot)):
         if rules.contact_view == "centre":
             x, y, heading = poses[i]
-            bearing = _bearing(poses[j, 0] - x, poses[j, 1] - y, heading)
-            seen_j = abs(float(bearing)) <= config.half_fov_rad
+            seen_j = in_view(bearing(poses[j, 0] - x, poses[j, 1] - y, heading), config)
         else:
             seen_j = robots_in_view(i, poses, config)[0][j]
         out.append((i, CWR if seen_j else HWR, j))

@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .events import _bearing, robots_in_view
+from .view import bearing, robots_in_view
 
 __all__ = ["Neighbour", "nearest_in_view"]
 
@@ -49,5 +49,5 @@ def nearest_in_view(robot, poses, velocities, config, horizon_s=1.5) -> Neighbou
     uu = ux * ux + uy * uy
     t = min(max(-(px * ux + py * uy) / uu, 0.0), horizon_s) if uu > 0 else 0.0
     gap = math.hypot(px + ux * t, py + uy * t) - 2.0 * config.robot_radius_m
-    bearing = float(_bearing(px, py, heading))
-    return Neighbour(j, float(math.sqrt(d2)), bearing, float(rate), float(gap), float(t))
+    b = float(bearing(px, py, heading))
+    return Neighbour(j, float(math.sqrt(d2)), b, float(rate), float(gap), float(t))

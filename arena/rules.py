@@ -12,7 +12,7 @@ report the rates under each, from the same trials.
 - ``video``: what a person labelling the top-down video would call it: a
   robot whose closest approach within the horizon leaves a gap under 4 cm
   (one body length) was looming; a contact is CwR only when the other
-  robot's centre was inside the 70 degree view (a robot that only grazed
+  robot's centre was inside the field of view (a robot that only grazed
   the edge of the view hit from the side, HwR).
 """
 
@@ -42,10 +42,11 @@ class EventRules:
       99 columns wide) are not taken as an avoidance's cause.
     - ``wall_ahead_m`` 0.15 m: a wall is 'close ahead' when the robot would
       touch it after this much straight travel (2.5 s at 6 cm/s, 1.5 s at
-      10 cm/s). The LGMDs fire for a wall 8-15 cm ahead; with 0.10 m a third
-      of the wall avoidances in closed loop fell just beyond it and counted
-      as having no cause.
-    - ``wall_view_margin_deg`` 30 degrees (see CwP).
+      10 cm/s): the LGMDs fire for a wall 8-15 cm ahead.
+    - ``wall_view_margin_deg`` 30 degrees: a wall contact is CwP when the
+      wall's nearest point is within the view widened by this on each side,
+      the angular radius of a touching robot, so walls and robots are seen
+      alike.
     - ``contact_view`` "edge": a contact is CwR when any part of the other
       disc was in view; "centre": only when its centre was.
     """

@@ -48,12 +48,10 @@ def test_translation_tracks_with_eq13():
     np.testing.assert_array_equal(ctrl.state, [tracking, tracking, wandering, tracking])
 
 
-def test_motor_power_mapping():
-    p_left, p_right = arena.motor_powers(6.0, np.array([0.0, 1.0, -10.0]), 1.0, 10.0)
-    np.testing.assert_allclose(p_left, [6, 16, -94])
-    np.testing.assert_allclose(p_right, [6, -4, 106])
-    np.testing.assert_allclose(arena.powers_to_wheel_speeds(p_left, 0.35), [0.06, 0.16, -0.35])
-    np.testing.assert_allclose(arena.powers_to_wheel_speeds(p_right, 0.35), [0.06, -0.04, 0.35])
+def test_eq13_wheels():
+    # v_i = 6 cm/s, g_w = 10: TR' = 0, 1, -10 give powers (6, 6), (16, -4), (-94, 106) cm/s
+    for steering, expected in ((0.0, (0.06, 0.06)), (0.1, (0.16, -0.04)), (-1.0, (-0.35, 0.35))):
+        assert arena.eq13_wheels(0.06, steering, 0.35) == pytest.approx(expected)
 
 
 def _closed_loop_turn(seed):
@@ -204,15 +202,27 @@ def test_params_reject_bad_values(name, value):
         arena.BehaviourParams(**{name: value})
 
 
-def test_folded_wheel_speeds_match_the_drive_functions():
+def test_wandering_wheels_are_eq13_in_cm_s():
     rng = np.random.default_rng(0)
     ctrl = _ctrl(10.0, n=50)
     turning = rng.normal(0, 2.0, 50)
     left, right = ctrl.step(np.zeros(50, dtype=np.int64), np.zeros(50, dtype=bool), turning,
                             np.zeros(50, dtype=bool))
-    p_left, p_right = arena.motor_powers(10.0, turning, 1.0, 10.0)
-    np.testing.assert_allclose(left, arena.powers_to_wheel_speeds(p_left, 0.35), rtol=1e-12)
-    np.testing.assert_allclose(right, arena.powers_to_wheel_speeds(p_right, 0.35), rtol=1e-12)
+    # the paper's powers, read as cm/s and saturated at 35 cm/s
+    p_left, p_right = 1.0 * 10.0 + 10.0 * turning, 1.0 * 10.0 - 10.0 * turning
+    np.testing.assert_allclose(left, np.clip(p_left, -35, 35) / 100, rtol=1e-12)
+    np.testing.assert_allclose(right, np.clip(p_right, -35, 35) / 100, rtol=1e-12)
+    # bit for bit the compiled Eq. 13 the kernel calls
+    expected = [arena.eq13_wheels(0.1, 0.1 * t, 0.35) for t in turning]
+    np.testing.assert_array_equal(np.column_stack([left, right]), expected)
+
+
+def test_turn_rate_is_the_twist_of_the_saturated_turn_wheels():
+    ctrl = _ctrl()
+    assert ctrl.turn_rate_rad_s == 2 * 0.1 / 0.035
+    assert ctrl.turn_rate_rad_s == arena.wheels_to_twist(-0.1, 0.1, 0.35, 0.035)[1]
+    fast = _ctrl(avoid_wheel_speed_cm_s=50.0)  # beyond the 35 cm/s top speed
+    assert fast.turn_rate_rad_s == pytest.approx(2 * 0.35 / 0.035)
 
 
 def _reference_step(pattern, collision, turning, stuck, draws, remaining, turn_sign, free_frames,

@@ -33,7 +33,7 @@ def test_approach_at_an_angle_is_alr():
     # robot 1, 30 degrees to the right, heads for where robot 0 will be in 1 s
     side = 0.1 * math.tan(math.radians(30))
     assert _classify([[0.2, 0.3, 0.0], [0.3, 0.3 - side, math.pi / 2]], [0.1, side]) == ("ALR", 1)
-    # the same approach from 45 degrees is outside the 70 degree view
+    # the same approach from 45 degrees is outside the default field of view
     side = 0.1 * math.tan(math.radians(45))
     assert _classify([[0.2, 0.3, 0.0], [0.3, 0.3 - side, math.pi / 2]], [0.1, side]) == ("AN", -1)
 
@@ -81,6 +81,25 @@ def test_field_of_view():
     seen, dist = arena.robots_in_view(0, poses, arena.ArenaConfig(n_robots=4))
     np.testing.assert_array_equal(seen, [False, True, False, False])
     assert dist[3] == pytest.approx(0.1)
+
+
+def test_every_in_view_reads_the_configured_field_of_view():
+    poses = np.array([[0.35, 0.03, 0.0], [0.45, 0.03 + 0.1 * math.tan(math.radians(34)), 0.0]])
+    narrow, wide = (arena.ArenaConfig(n_robots=2, field_of_view_deg=f) for f in (40.0, 130.0))
+    # robot 1's centre is 34 degrees left, its edge 9.5 degrees nearer
+    assert not arena.robots_in_view(0, poses, narrow)[0][1]
+    assert arena.robots_in_view(0, poses, wide)[0][1]
+    still = np.zeros((2, 3))
+    assert arena.nearest_in_view(0, poses, still, narrow).other == -1
+    assert arena.nearest_in_view(0, poses, still, wide).other == 1
+    centre = arena.EventRules(contact_view="centre")
+    pair = arena.ContactEpisode(10, -1, 0, 1, -1)
+    assert arena.classify_contact(pair, poses, WALLS, narrow, centre)[0] == (0, "HwR", 1)
+    assert arena.classify_contact(pair, poses, WALLS, wide, centre)[0] == (0, "CwR", 1)
+    # the bottom wall is 90 degrees right: seen within fov / 2 + the 30 degree margin
+    wall = arena.ContactEpisode(10, -1, 0, -1, 0)
+    assert arena.classify_contact(wall, poses, WALLS, narrow, RULES) == [(0, "HwP", 0)]
+    assert arena.classify_contact(wall, poses, WALLS, wide, RULES) == [(0, "CwP", 0)]
 
 
 def _drive(poses, wheels, frames, seed=0):

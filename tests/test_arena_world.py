@@ -235,3 +235,21 @@ def test_direct_body_access_agrees_with_the_pymunk_properties():
     omega = (0.08 - 0.05) / world.config.wheel_base_m
     assert world._controls[0].angular_velocity == pytest.approx(omega)
     assert abs(world._controls[0].velocity) == pytest.approx(0.065)
+
+
+def test_wheels_to_twist_saturates_then_averages():
+    speed, omega = arena.wheels_to_twist(0.5, -0.1, 0.35, 0.035)
+    assert (speed, omega) == (0.5 * (0.35 + -0.1), (-0.1 - 0.35) / 0.035)
+    assert arena.wheels_to_twist(0.1, 0.1, 0.35, 0.035) == (0.1, 0.0)
+
+
+def test_set_wheels_drives_the_controls_with_the_compiled_twist():
+    cfg = arena.ArenaConfig(n_robots=3)
+    world = arena.World(cfg, seed=4)
+    left, right = np.array([0.05, -0.5, 0.2]), np.array([0.08, 0.03, 0.9])
+    world.set_wheels(left, right)
+    world.step()
+    for i, control in enumerate(world._controls):
+        speed, omega = arena.wheels_to_twist(left[i], right[i], cfg.max_speed_m_s, cfg.wheel_base_m)
+        assert control.angular_velocity == omega
+        assert abs(control.velocity) == pytest.approx(abs(speed), rel=1e-12)

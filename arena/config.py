@@ -1,0 +1,159 @@
+"""The arena's, the robots' and the physics' constants, validated.
+
+Units are metres, seconds and radians. ``field_of_view_deg`` is the one
+field of view of the arena: the ground truth's "in view" (``arena.view``)
+reads it from here, and trials hand the same value to the camera.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["ArenaConfig"]
+
+
+def _check(cls, name, value, ok, what):
+    if not ok:
+        raise ValueError(f"{cls}.{name} must be {what}, got {value!r}")
+
+
+def _is_int(value):
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+
+
+_POSITIVE = ("width_m", "height_m", "robot_radius_m", "wheel_base_m", "max_speed_m_s", "fps",
+             "robot_mass_kg", "traction_force_n", "collision_slop_m", "wall_thickness_m",
+             "stuck_after_s")
+_NON_NEGATIVE = ("friction", "placement_gap_m")
+_C = "ArenaConfig"
+
+
+def _finite_positive(value):
+    numeric = isinstance(value, (int, float, np.floating, np.integer))
+    numeric = numeric and not isinstance(value, bool)
+    return numeric and math.isfinite(value) and value > 0
+
+
+@dataclass(frozen=True)
+class ArenaConfig:
+    """The arena, the robots and the physics.
+
+    Defaults follow the paper (Section III): the walled arena's size, Colias
+    robots of 4 cm diameter, their 35 cm/s top speed, the camera's 30 fps and
+    its horizontal ``field_of_view_deg``. The rest are our choices:
+
+    - ``wheel_base_m`` 3.5 cm: the wheels sit just inside the 4 cm shell.
+    - ``substeps`` 10 physics steps per frame (300 Hz). Contacts are found
+      after the shapes overlap, so the first step of a contact can overlap
+      by one step's relative travel: at most 0.7 m/s / 300 Hz = 2.3 mm for
+      two robots closing head-on at top speed (1.2 mm into a wall).
+    - ``steer_every`` 5: the control bodies' velocities are re-aimed along
+      the robots' headings every 5 physics steps (60 Hz), the Python part
+      of a step; each aims along the heading half an interval ahead, so a
+      turning robot follows its arc to second order.
+    - ``robot_mass_kg`` 50 g; the moment of inertia is a uniform disc's.
+    - ``traction_force_n`` 2 N: the pivot joint's force limit (wheel grip);
+      the robot reaches top speed in about one substep. The gear joint's
+      torque limit is this force times half the wheel base.
+    - ``friction`` 0.3 and ``elasticity`` 0 (plastic shells, no bounce) for
+      robot-robot and robot-wall contacts.
+    - ``collision_slop_m`` 0.1 mm: pymunk's default slop assumes pixels.
+    - ``wall_thickness_m`` 1 cm of static segment behind each wall face.
+    - ``placement_gap_m`` 1 cm: initial robots are at least this far from
+      each other and from the walls.
+    - ``stuck_after_s`` 1 s: :meth:`World.stuck` is true for a robot that has
+      touched something without a break for longer than this.
+    - ``contact_merge_frames`` 3 (0.1 s): see ``arena.contacts``.
+    """
+
+    width_m: float = 0.70
+    height_m: float = 0.55
+    n_robots: int = 4
+    robot_radius_m: float = 0.02
+    wheel_base_m: float = 0.035
+    max_speed_m_s: float = 0.35
+    fps: float = 30.0
+    substeps: int = 10
+    steer_every: int = 5
+    field_of_view_deg: float = 70.0
+    robot_mass_kg: float = 0.05
+    traction_force_n: float = 2.0
+    friction: float = 0.3
+    elasticity: float = 0.0
+    collision_slop_m: float = 1e-4
+    wall_thickness_m: float = 0.01
+    placement_gap_m: float = 0.01
+    stuck_after_s: float = 1.0
+    contact_merge_frames: int = 3
+
+    def __post_init__(self):
+        _check_numbers(self)
+        _check_counts(self)
+        _check_geometry(self)
+
+    @property
+    def frame_dt_s(self):
+        return 1.0 / self.fps
+
+    @property
+    def substep_dt_s(self):
+        return 1.0 / (self.fps * self.substeps)
+
+    @property
+    def robot_diameter_m(self):
+        return 2.0 * self.robot_radius_m
+
+    @property
+    def max_speed_cm_s(self):
+        return 100.0 * self.max_speed_m_s
+
+    @property
+    def half_fov_rad(self):
+        return 0.5 * math.radians(self.field_of_view_deg)
+
+    @property
+    def robot_moment(self):
+        return 0.5 * self.robot_mass_kg * self.robot_radius_m**2
+
+    @property
+    def traction_torque_n_m(self):
+        return self.traction_force_n * 0.5 * self.wheel_base_m
+
+    @property
+    def stuck_after_frames(self):
+        return self.stuck_after_s * self.fps
+
+
+def _check_numbers(cfg):
+    for name in _POSITIVE:
+        value = getattr(cfg, name)
+        _check(_C, name, value, _finite_positive(value), "a finite number > 0")
+    for name in _NON_NEGATIVE:
+        value = getattr(cfg, name)
+        ok = _finite_positive(value) or value == 0
+        _check(_C, name, value, ok, "a finite number >= 0")
+    e = cfg.elasticity
+    _check(_C, "elasticity", e, _finite_positive(e) and e <= 1 or e == 0, "in [0, 1]")
+    f = cfg.field_of_view_deg
+    _check(_C, "field_of_view_deg", f, _finite_positive(f) and f < 360, "in (0, 360)")
+
+
+def _check_counts(cfg):
+    n = cfg.n_robots
+    _check(_C, "n_robots", n, _is_int(n) and n >= 1, "an integer >= 1")
+    s = cfg.substeps
+    _check(_C, "substeps", s, _is_int(s) and s >= 1, "an integer >= 1")
+    e = cfg.steer_every
+    _check(_C, "steer_every", e, _is_int(e) and e >= 1 and s % e == 0,
+           f"an integer >= 1 dividing substeps={s}")
+    m = cfg.contact_merge_frames
+    _check(_C, "contact_merge_frames", m, _is_int(m) and m >= 0, "an integer >= 0")
+
+
+def _check_geometry(cfg):
+    d = 2 * cfg.robot_radius_m
+    _check(_C, "robot_radius_m", cfg.robot_radius_m, d < min(cfg.width_m, cfg.height_m),
+           "smaller than half the arena's shorter side")
+    _check(_C, "wheel_base_m", cfg.wheel_base_m, cfg.wheel_base_m <= d,
+           f"<= the robot diameter {d}")
