@@ -1,6 +1,12 @@
 """Each robot's 99 x 72 grayscale view of the arena, raycast in numba for all robots at once.
 
 Plain arrays in, images out: poses (n, 3), discs (m, 4 or 5), walls (k, 4).
+
+render_views (views.py) checks its input and calls the kernel (raycast.py),
+which reads a Camera and a Shading as NamedTuples of numbers (kernel_args.py)
+and is built from rays.py (the camera frame), walls.py and discs.py (what a
+ray meets), spans.py (painting a ray's spans), pixels.py (a view's pixels),
+fixed_point.py (exact edges and gray levels), texture.py and noise.py.
 """
 
 from render.camera import Camera

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from render.kernel_args import CameraNumbers
 from render.noise import noise_table
 
 __all__ = ["Camera"]
@@ -53,6 +54,16 @@ class Camera:
         by this camera; a tiny stand-in when the camera has no noise."""
         return noise_table(self.width) if self.noise_std > 0.0 else np.zeros(1, np.int8)
 
+    @functools.cached_property
+    def kernel_numbers(self) -> CameraNumbers:
+        """What the raycaster reads of this camera, built on first use and kept."""
+        return CameraNumbers(
+            focal_px=float(self.focal_px),
+            mount_height_m=float(self.mount_height_m),
+            forward_offset_m=float(self.forward_offset_m),
+            noise_std=float(self.noise_std),
+        )
+
     @property
     def focal_px(self) -> float:
         """Focal length in pixels, from the horizontal field of view."""
@@ -74,8 +85,8 @@ class Camera:
     @property
     def column_angles_rad(self) -> np.ndarray:
         """Angle of each column's centre ray, counter-clockwise of the heading (column 0 > 0)."""
-        x = np.arange(self.width) + 0.5
-        return np.arctan((self.cx - x) / self.focal_px)
+        x_centres = np.arange(self.width) + 0.5
+        return np.arctan((self.cx - x_centres) / self.focal_px)
 
     def row_of(self, height_m, depth_m):
         """Continuous image row of a point ``height_m`` up at forward depth ``depth_m``."""

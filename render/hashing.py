@@ -39,6 +39,6 @@ def hash3(a, b, c):
 
 
 @njit(cache=True)
-def unit_uniform(h):
+def unit_uniform(hashed):
     """Uniform in [0, 1) from the top 53 bits of a hash."""
-    return float(h >> _S11) * (1.0 / 9007199254740992.0)
+    return float(hashed >> _S11) * (1.0 / 9007199254740992.0)

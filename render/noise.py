@@ -1,10 +1,10 @@
 """Sensor noise: one fixed table of unit-variance values, read at keyed offsets.
 
 Each row of a view reads ``width`` consecutive entries of the table, from an
-offset hashed from (noise key, observer index, row); so a pixel's noise still
+offset hashed from (noise key, observer index, row); so a pixel's noise
 depends only on (noise key, observer index, pixel index), and a frame costs
-one hash a row instead of one a pixel (a 64-bit hash a pixel was half the
-time of a noisy 4-robot frame). Entries are Irwin-Hall(4) variates from the
+one hash a row instead of one a pixel (a 64-bit hash a pixel would be half
+the time of a noisy 4-robot frame). Entries are Irwin-Hall(4) variates from the
 bytes of a hash of their index, in int8 steps of 1 / NOISE_STEPS.
 """
 
@@ -37,12 +37,14 @@ def noise_table(width: int) -> np.ndarray:
 
 @njit(cache=True)
 def _fill(table):
-    for j in range(table.shape[0]):
-        h = _splitmix(_TABLE_SEED ^ np.uint64(j))
-        total = (h & _BYTE) + ((h >> np.uint64(8)) & _BYTE) + ((h >> np.uint64(16)) & _BYTE) \
-            + ((h >> np.uint64(24)) & _BYTE)
-        z = (float(total) - _BYTES_MEAN) / _BYTES_STD
-        table[j] = np.int8(np.floor(NOISE_STEPS * z + 0.5))
+    for entry in range(table.shape[0]):
+        hashed = _splitmix(_TABLE_SEED ^ np.uint64(entry))
+        total = (
+            (hashed & _BYTE) + ((hashed >> np.uint64(8)) & _BYTE)
+            + ((hashed >> np.uint64(16)) & _BYTE) + ((hashed >> np.uint64(24)) & _BYTE)
+        )  # fmt: skip
+        variate = (float(total) - _BYTES_MEAN) / _BYTES_STD  # unit variance
+        table[entry] = np.int8(np.floor(NOISE_STEPS * variate + 0.5))
 
 
 @njit(cache=True)

@@ -1,10 +1,13 @@
 """How the arena looks: wall texture, heights and gray levels, anti-aliasing."""
 
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from render.hashing import as_key
+from render.kernel_args import ShadingNumbers
 from render.texture import TEXTURES
 
 __all__ = ["Shading", "ROBOT_GRAY", "ROBOT_HEIGHT_M"]
@@ -15,7 +18,7 @@ ROBOT_HEIGHT_M = 0.03  # Colias is 3 cm tall
 
 @dataclass(frozen=True)
 class Shading:
-    """Appearance parameters; the field names are ``render_views`` keywords.
+    """Appearance parameters: ``render_views(..., shading=Shading(...))``; checked here, once.
 
     Gray levels are in [0, 1] (0 black, 1 white; scaled by 255 in the image).
     """
@@ -72,6 +75,24 @@ class Shading:
     def rays(self) -> int:
         """Rays actually cast per column."""
         return int(self.rays_per_column) if self.antialias else 1
+
+    @functools.cached_property
+    def kernel_numbers(self) -> ShadingNumbers:
+        """What the raycaster reads of this shading, built on first use and kept."""
+        return ShadingNumbers(
+            texture_code=self.texture_code,
+            cell_m=float(0.5 * self.texture_period_m),
+            texture_seed=as_key(self.texture_seed),
+            wall_dark=float(self.wall_dark),
+            wall_light=float(self.wall_light),
+            wall_height_m=float(self.wall_height_m),
+            floor_gray=float(self.floor_gray),
+            background_gray=float(self.background_gray),
+            robot_height_m=float(self.robot_height_m),
+            rays=self.rays,
+            coverage=bool(self.antialias),
+            checker_rows=self.checker_rows,
+        )
 
 
 def _finite(value) -> bool:

@@ -27,13 +27,13 @@ def wall_cell(u_cells):
 
 
 @njit(cache=True)
-def cell_is_light(cell_u, cell_h):
-    """Stripes (cell_h = 0) and checkers: cells alternate, dark first."""
-    return (cell_u + cell_h) & 1 == 1
+def cell_is_light(cell_along, cell_up):
+    """Stripes (cell_up = 0) and checkers: cells alternate, dark first."""
+    return (cell_along + cell_up) & 1 == 1
 
 
 @njit(cache=True)
-def random_gray(seed, wall_index, cell_u, dark, light):
-    """Gray of band cell_u of wall wall_index in the random texture: uniform in [dark, light)."""
-    h = hash3(seed, np.uint64(wall_index), np.uint64(cell_u))
-    return dark + (light - dark) * unit_uniform(h)
+def random_gray(seed, wall_index, cell_along, dark, light):
+    """Gray of band cell_along of wall wall_index, random texture: uniform in [dark, light)."""
+    hashed = hash3(seed, np.uint64(wall_index), np.uint64(cell_along))
+    return dark + (light - dark) * unit_uniform(hashed)

@@ -48,37 +48,36 @@ def topdown(
                         ("margin_m", margin_m), ("body_radius_m", body_radius_m)):  # fmt: skip
         if not math.isfinite(value) or value < 0.0 or (name == "scale_px_per_m" and value == 0.0):
             raise ValueError(f"{name} must be a finite number >= 0 (scale > 0), got {value!r}")
-    lo, hi = _bounds(walls, discs, poses, margin_m)
-    size = np.ceil((hi - lo) * scale_px_per_m).astype(int) + 1
+    low, high = _bounds(walls, discs, poses, margin_m)  # corners (x, y) of the picture
+    size = np.ceil((high - low) * scale_px_per_m).astype(int) + 1
     if size.max() > 20000:
         raise ValueError(f"topdown image would be {size[0]} x {size[1]} px; lower scale_px_per_m")
     image = np.empty((size[1], size[0], 3), dtype=np.uint8)
     image.fill(_FLOOR_GRAY)
 
-    def px(x, y):
-        col = (x - lo[0]) * scale_px_per_m
-        row = (hi[1] - y) * scale_px_per_m
+    def to_pixel(x, y):
+        col = (x - low[0]) * scale_px_per_m
+        row = (high[1] - y) * scale_px_per_m
         return (int(round(col * (1 << _SHIFT))), int(round(row * (1 << _SHIFT))))
 
     def length(metres):
         return int(round(metres * scale_px_per_m * (1 << _SHIFT)))
 
-    _draw_wedges(image, poses, cam, wedge_m, colors, px, length)
+    _draw_wedges(image, poses, cam, wedge_m, colors, to_pixel, length)
     for x0, y0, x1, y1 in walls:
-        cv2.line(image, px(x0, y0), px(x1, y1), _WALL_BGR, 3, cv2.LINE_AA, _SHIFT)
+        cv2.line(image, to_pixel(x0, y0), to_pixel(x1, y1), _WALL_BGR, 3, cv2.LINE_AA, _SHIFT)
     for disc in discs:
         shade = int(round(255 * disc[3]))
-        cv2.circle(
-            image, px(disc[0], disc[1]), length(disc[2]), (shade,) * 3, -1, cv2.LINE_AA, _SHIFT
-        )
-        cv2.circle(image, px(disc[0], disc[1]), length(disc[2]), (0, 0, 0), 1, cv2.LINE_AA, _SHIFT)
+        centre, radius = to_pixel(disc[0], disc[1]), length(disc[2])
+        cv2.circle(image, centre, radius, (shade,) * 3, -1, cv2.LINE_AA, _SHIFT)
+        cv2.circle(image, centre, radius, (0, 0, 0), 1, cv2.LINE_AA, _SHIFT)
     for i, (x, y, heading) in enumerate(poses):
         radius = discs[own[i], 2] if own[i] >= 0 else body_radius_m
         color = colors[i]
         tip = (x + radius * math.cos(heading), y + radius * math.sin(heading))
-        cv2.circle(image, px(x, y), length(radius), color, -1, cv2.LINE_AA, _SHIFT)
-        cv2.circle(image, px(x, y), length(radius), (0, 0, 0), 1, cv2.LINE_AA, _SHIFT)
-        cv2.line(image, px(x, y), px(*tip), (255, 255, 255), 2, cv2.LINE_AA, _SHIFT)
+        cv2.circle(image, to_pixel(x, y), length(radius), color, -1, cv2.LINE_AA, _SHIFT)
+        cv2.circle(image, to_pixel(x, y), length(radius), (0, 0, 0), 1, cv2.LINE_AA, _SHIFT)
+        cv2.line(image, to_pixel(x, y), to_pixel(*tip), (255, 255, 255), 2, cv2.LINE_AA, _SHIFT)
     return image
 
 
@@ -112,12 +111,12 @@ def _bounds(walls, discs, poses, margin_m):
     y = np.concatenate(ys)
     if x.size == 0:
         x = y = np.zeros(1)
-    lo = np.array([x.min(), y.min()]) - margin_m
-    hi = np.array([x.max(), y.max()]) + margin_m
-    return lo, hi
+    low = np.array([x.min(), y.min()]) - margin_m
+    high = np.array([x.max(), y.max()]) + margin_m
+    return low, high
 
 
-def _draw_wedges(image, poses, cam, wedge_m, colors, px, length):
+def _draw_wedges(image, poses, cam, wedge_m, colors, to_pixel, length):
     """Translucent field-of-view sectors from each camera, blended under everything else."""
     if wedge_m <= 0.0 or poses.shape[0] == 0:
         return
@@ -128,6 +127,6 @@ def _draw_wedges(image, poses, cam, wedge_m, colors, px, length):
         cam_y = y + cam.forward_offset_m * math.sin(heading)
         # OpenCV angles run clockwise on screen (rows down), so negate the heading
         centre = -math.degrees(heading)
-        cv2.ellipse(overlay, px(cam_x, cam_y), (length(wedge_m),) * 2, 0.0,
+        cv2.ellipse(overlay, to_pixel(cam_x, cam_y), (length(wedge_m),) * 2, 0.0,
                     centre - half, centre + half, colors[i], -1, cv2.LINE_AA, _SHIFT)  # fmt: skip
     cv2.addWeighted(overlay, 0.35, image, 0.65, 0.0, dst=image)

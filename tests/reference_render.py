@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from render.raycast import EDGE_UNITS, LEVEL_UNITS
+from render.fixed_point import EDGE_UNITS, LEVEL_UNITS
 
 __all__ = ["reference_views"]
 

@@ -22,7 +22,9 @@ def gray(level):
 
 FLOOR = gray(0.55)
 BACKGROUND = gray(0.80)
-SHARP = dict(antialias=False)  # each pixel shows the surface at its centre
+SHARP = render.Shading(antialias=False)  # each pixel shows the surface at its centre
+# one gray wall, sharp
+PLAIN_WALL = render.Shading(texture="stripes", wall_dark=0.3, wall_light=0.3, antialias=False)
 
 
 def view(discs=NO_DISCS, walls=NO_WALLS, poses=ORIGIN, cam=CAM, **keywords):
@@ -70,7 +72,7 @@ def test_empty_world_is_background_over_floor():
 
 @pytest.mark.parametrize("depth, radius", [(0.1, 0.02), (0.2, 0.02), (0.35, 0.05), (0.6, 0.02)])
 def test_disc_ahead_covers_its_angle_centred(depth, radius):
-    image = view(disc_ahead(depth, radius), **SHARP)
+    image = view(disc_ahead(depth, radius), shading=SHARP)
     columns = np.flatnonzero(image[37] == robot_level())
     half_angle = math.asin(radius / depth)
     expected = np.abs(CAM.column_angles_rad) < half_angle
@@ -83,7 +85,7 @@ def test_disc_ahead_covers_its_angle_centred(depth, radius):
 @pytest.mark.parametrize("depth, height", [(0.08, 0.03), (0.2, 0.03), (0.3, 0.06), (0.15, 0.02)])
 def test_disc_span_follows_the_pinhole(depth, height):
     radius = 0.02
-    image = view(disc_ahead(depth, radius, height=height), **SHARP)
+    image = view(disc_ahead(depth, radius, height=height), shading=SHARP)
     rows = np.flatnonzero(image[:, 49] == robot_level())
     z = depth - radius  # the centre ray meets the disc's nearest point
     top = CAM.cy - CAM.focal_px * (height - CAM.mount_height_m) / z
@@ -110,9 +112,7 @@ def wall_across(depth, half_width=2.0):
 
 @pytest.mark.parametrize("depth", [0.1, 0.25, 0.5])
 def test_wall_ahead_has_a_straight_top_on_the_formula(depth):
-    image = view(
-        walls=wall_across(depth), texture="stripes", wall_dark=0.3, wall_light=0.3, **SHARP
-    )
+    image = view(walls=wall_across(depth), shading=PLAIN_WALL)
     wall_level = gray(0.3)
     top_rows = np.array([np.flatnonzero(image[:, c] == wall_level)[0] for c in range(CAM.width)])
     top = CAM.cy - CAM.focal_px * (0.10 - CAM.mount_height_m) / depth
@@ -122,7 +122,10 @@ def test_wall_ahead_has_a_straight_top_on_the_formula(depth):
 
 @pytest.mark.parametrize("depth, period", [(0.3, 0.04), (0.5, 0.05), (0.2, 0.02)])
 def test_wall_texture_shows_its_periods(depth, period):
-    image = view(walls=wall_across(depth), texture_period_m=period, **SHARP)
+    image = view(
+        walls=wall_across(depth),
+        shading=render.Shading(texture_period_m=period, antialias=False),
+    )
     row = image[int(CAM.cy) - 1]
     changes = np.count_nonzero(np.diff(row.astype(int)))
     periods = 2 * depth * math.tan(math.radians(CAM.fov_deg / 2)) / period
@@ -131,7 +134,8 @@ def test_wall_texture_shows_its_periods(depth, period):
 
 def test_checkers_alternate_up_the_wall():
     depth, period = 0.12, 0.04  # 2 cm cells: 5 rows of cells on the 10 cm wall
-    image = view(walls=wall_across(depth), texture="checkers", texture_period_m=period, **SHARP)
+    checkers = render.Shading(texture="checkers", texture_period_m=period, antialias=False)
+    image = view(walls=wall_across(depth), shading=checkers)
     column = image[:, 49].astype(int)
     cells = [r for r in range(1, CAM.height) if column[r] != column[r - 1]]
     heights = [0.02, 0.04, 0.06]  # cell edges up from the floor that fall inside the view
@@ -153,7 +157,7 @@ def test_nearer_robot_hides_a_farther_one():
 
 def test_robot_lower_than_the_wall_shows_the_wall_above_it():
     walls = wall_across(0.3)
-    image = view(disc_ahead(0.15, 0.02), walls, wall_dark=0.3, wall_light=0.3, **SHARP)
+    image = view(disc_ahead(0.15, 0.02), walls, shading=PLAIN_WALL)
     disc_top = CAM.cy - CAM.focal_px * (0.03 - CAM.mount_height_m) / 0.13
     wall_top = CAM.cy - CAM.focal_px * (0.10 - CAM.mount_height_m) / 0.3
     column = image[:, 49]
@@ -162,7 +166,7 @@ def test_robot_lower_than_the_wall_shows_the_wall_above_it():
 
 
 def test_left_is_column_zero_and_up_is_row_zero():
-    image = view(np.array([[0.25, 0.08, 0.02, ROBOT]]), **SHARP)
+    image = view(np.array([[0.25, 0.08, 0.02, ROBOT]]), shading=SHARP)
     columns = np.flatnonzero((image == robot_level()).any(axis=0))
     assert columns.max() < 49  # +y is to the robot's left
     rows = np.flatnonzero((image == robot_level()).any(axis=1))
@@ -180,9 +184,9 @@ def test_mirrored_scene_gives_the_mirrored_image():
     walls = np.array([[0.5, 0.4, 0.55, -0.3], [0.55, -0.3, 0.1, -0.35], [0.1, 0.3, 0.5, 0.4]])
     mirrored_walls = walls.copy()
     mirrored_walls[:, [1, 3]] *= -1
-    for keywords in ({}, SHARP, {"texture": "checkers"}):
-        image = view(discs, walls, **keywords)
-        flipped = view(mirror(discs), mirrored_walls, **keywords)
+    for shading in (render.Shading(), SHARP, render.Shading(texture="checkers")):
+        image = view(discs, walls, shading=shading)
+        flipped = view(mirror(discs), mirrored_walls, shading=shading)
         assert np.array_equal(flipped, image[:, ::-1])
 
 
@@ -255,7 +259,7 @@ EDGE_CONTRAST = BACKGROUND - gray(
 def test_slow_approach_changes_pixels_smoothly():
     steps = np.linspace(0.3, 0.29, 11)  # 1 mm steps, as a 3 cm/s approach at 30 fps
     smooth = frame_jumps([view(disc_ahead(d, 0.02)) for d in steps])
-    sharp = frame_jumps([view(disc_ahead(d, 0.02), **SHARP) for d in steps])
+    sharp = frame_jumps([view(disc_ahead(d, 0.02), shading=SHARP) for d in steps])
     # span edges move by fractions of a pixel; a side edge crosses a quarter-column ray now and then
     assert np.median(smooth) <= 4 and smooth.max() <= EDGE_CONTRAST / 4 + 2
     assert sharp.max() >= FLOOR - gray(ROBOT)  # without anti-aliasing whole pixels flip
@@ -311,7 +315,7 @@ def random_scene(seed, n=4, m=7, heights=False):
 )
 def test_kernel_matches_the_reference_pixel_for_pixel(seed, keywords):
     poses, discs, walls, own = random_scene(seed, heights=seed == 2)
-    fast = render.render_views(CAM, poses, discs, walls, own, **keywords)
+    fast = render.render_views(CAM, poses, discs, walls, own, shading=render.Shading(**keywords))
     slow = reference_views(CAM, poses, discs, walls, own, **keywords)
     assert np.array_equal(fast, slow)
 
@@ -326,9 +330,10 @@ def test_kernel_matches_the_reference_with_noise_and_another_camera():
 
 def test_same_input_same_bits():
     poses, discs, walls, own = random_scene(8)
-    first = render.render_views(CAM, poses, discs, walls, own, texture="random")
+    random_walls = render.Shading(texture="random")
+    first = render.render_views(CAM, poses, discs, walls, own, shading=random_walls)
     assert np.array_equal(
-        first, render.render_views(CAM, poses, discs, walls, own, texture="random")
+        first, render.render_views(CAM, poses, discs, walls, own, shading=random_walls)
     )
 
 
@@ -441,7 +446,7 @@ def test_bad_scene_raises_a_value_error_naming_it(poses, discs, walls, own, mess
 
 
 @pytest.mark.parametrize(
-    "keywords, message",
+    "fields, message",
     [
         ({"texture": "zigzag"}, "texture must be one of"),
         ({"rays_per_column": 0}, "rays_per_column must be in"),
@@ -450,8 +455,20 @@ def test_bad_scene_raises_a_value_error_naming_it(poses, discs, walls, own, mess
         ({"texture_period_m": float("nan")}, "texture_period_m must be a finite number > 0"),
         ({"floor_gray": 1.2}, r"floor_gray must be a gray level in \[0, 1\]"),
         ({"antialias": "yes"}, "antialias must be a bool"),
-        ({"noise_key": 1.5}, "noise_key must be an int"),
         ({"texture": "checkers", "texture_period_m": 1e-5}, "checker rows"),
+    ],
+)
+def test_bad_shading_raises_a_value_error_naming_the_field(fields, message):
+    with pytest.raises(ValueError, match=message):
+        render.Shading(**fields)
+
+
+@pytest.mark.parametrize(
+    "keywords, message",
+    [
+        ({"noise_key": 1.5}, "noise_key must be an int"),
+        ({"noise_key": True}, "noise_key must be an int"),
+        ({"shading": {"texture": "checkers"}}, "shading must be a render.Shading, got dict"),
     ],
 )
 def test_bad_keywords_raise_a_value_error_naming_them(keywords, message):
@@ -512,25 +529,33 @@ def test_topdown_rejects_bad_colours():
         render.topdown(arena_walls(), NO_DISCS, ORIGIN, colors=np.zeros((2, 3)))
 
 
-def test_shading_fields_are_the_render_keywords():
-    from dataclasses import asdict
-
-    shading = render.Shading(texture="checkers", wall_height_m=0.08, rays_per_column=2)
+def test_no_shading_is_the_default_shading():
     poses, discs, walls, own = random_scene(10, n=2)
-    by_object = render.render_views(CAM, poses, discs, walls, own, **asdict(shading))
-    by_keywords = render.render_views(
-        CAM, poses, discs, walls, own, texture="checkers", wall_height_m=0.08, rays_per_column=2
-    )
-    assert np.array_equal(by_object, by_keywords)
+    by_default = render.render_views(CAM, poses, discs, walls, own)
+    by_object = render.render_views(CAM, poses, discs, walls, own, shading=render.Shading())
+    assert np.array_equal(by_default, by_object)
+    shading = render.Shading(texture="checkers", wall_height_m=0.08, rays_per_column=2)
+    other = render.render_views(CAM, poses, discs, walls, own, shading=shading)
+    assert not np.array_equal(other, by_default)
 
 
-def test_render_keyword_defaults_are_the_shading_defaults():
+def test_render_keywords_are_the_shading_and_the_noise_key():
     import inspect
     from dataclasses import fields
 
     signature = inspect.signature(render.render_views).parameters
-    for field in fields(render.Shading):
-        assert signature[field.name].default == field.default, field.name
+    keywords = {name: p.default for name, p in signature.items() if p.kind == p.KEYWORD_ONLY}
+    assert keywords == {"shading": None, "noise_key": 0}
+    assert not {field.name for field in fields(render.Shading)} & set(signature)
+
+
+def test_equal_settings_give_the_same_kernel_numbers():
+    # the kernel is compiled for the numbers' types: an int or NumPy value must not add a type
+    numbers = render.Shading(wall_dark=0, texture_seed=np.int64(3)).kernel_numbers
+    assert numbers == render.Shading(wall_dark=0.0, texture_seed=3).kernel_numbers
+    assert [type(v) for v in numbers] == [type(v) for v in render.Shading().kernel_numbers]
+    camera = render.Camera(mount_height_m=1, noise_std=np.float32(2.0)).kernel_numbers
+    assert [type(v) for v in camera] == [float] * 4
 
 
 def test_noise_is_uncorrelated_in_space_and_across_frames():
