@@ -37,9 +37,11 @@ Random numbers come from ``numpy.random.default_rng(seed)`` and are passed
 to the kernel explicitly: each robot holds two uniforms (turn angle, turn
 direction) for its next turn, redrawn (robots in index order) once used.
 Same seed, same run. The per-frame work is one batched numba kernel,
-:func:`behaviour_step`, over all robots.
+:func:`behaviour_step`, over all robots; its arguments are the NamedTuples
+of :mod:`arena.behaviour_state`.
 """
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -47,14 +49,19 @@ from .behaviour_params import (
     AVOIDING,
     IRRELEVANT,
     TRACKING,
-    TRACKING_MODES,
     TRANSLATION_LEFT,
     TRANSLATION_RIGHT,
     WANDERING,
     BehaviourParams,
 )
+from .behaviour_state import (
+    avoid_turn_rate_rad_s,
+    behaviour_coefficients,
+    new_outputs,
+    new_turn_state,
+)
 from .config import ArenaConfig
-from .drive import CM_PER_M, eq13_wheels, wheels_to_twist
+from .drive import eq13_wheels
 
 __all__ = ["Behaviour", "behaviour_step"]
 
@@ -68,7 +75,8 @@ class Behaviour:
     (a vision avoidance started this frame), ``reflex_onset`` (n,) bool (a
     stuck-reflex turn started this frame), ``turn_left`` (n,) bool
     (direction of the current or last turn) and ``turn_remaining_rad`` (n,)
-    float (0 unless avoiding).
+    float (0 unless avoiding). ``coefficients`` holds the kernel's constants
+    (:class:`arena.behaviour_state.BehaviourCoefficients`).
     """
 
     def __init__(self, params=None, n_robots=4, seed=0, config=None):
@@ -83,50 +91,43 @@ class Behaviour:
             raise ValueError(f"n_robots must be an integer >= 1, got {n_robots!r}")
         n = self.n_robots = int(n_robots)
         self._rng = np.random.default_rng(seed)
-        turn_wheel_m_s = float(p.avoid_wheel_speed_cm_s / CM_PER_M)
-        self._turn_rate = wheels_to_twist(-turn_wheel_m_s, turn_wheel_m_s, cfg.max_speed_m_s,
-                                          cfg.wheel_base_m)[1]  # rad/s, saturated wheels
-        self._constants = _kernel_constants(p, cfg, self._turn_rate)
+        self._turn_rate = avoid_turn_rate_rad_s(p, cfg)
+        self.coefficients = behaviour_coefficients(p, cfg)
+        self._turns = new_turn_state(self._rng.random((n, 2)))
         self.state = np.zeros(n, dtype=np.int64)
         self.avoid_onset = np.zeros(n, dtype=bool)
         self.reflex_onset = np.zeros(n, dtype=bool)
-        self.turn_left = np.zeros(n, dtype=bool)
-        self.turn_remaining_rad = np.zeros(n)
-        self._turn_sign = np.zeros(n)
-        # non-avoiding frames since the last turn (the reflex waits for the refractory)
-        self._free_frames = np.full(n, np.inf)
-        # frames since the tracking turn last exceeded turn_limit_rad_s
-        self._calm_frames = np.full(n, np.inf)
-        # each robot's uniforms (angle, direction) for its next turn; redrawn when used
-        self._draws = self._rng.random((n, 2))
+        self._kernel = _machine_code(self.coefficients, self._turns, n)
 
     @property
     def turn_rate_rad_s(self):
         """Angular speed of the avoidance turn."""
         return self._turn_rate
 
+    @property
+    def turn_left(self):
+        return self._turns.turn_left
+
+    @property
+    def turn_remaining_rad(self):
+        return self._turns.turn_remaining_rad
+
     def step(self, pattern, collision, turning, stuck):
         """One frame: -> (left, right) wheel speeds in m/s, (n,) each."""
         pattern, collision, turning, stuck = self._checked(pattern, collision, turning, stuck)
-        n = self.n_robots
-        wheels = np.empty((2, n))
-        state = np.empty(n, dtype=np.int64)
-        onset = np.empty(n, dtype=bool)
-        reflex = np.empty(n, dtype=bool)
-        used = behaviour_step(
-            pattern, collision, turning, stuck, self._draws,
-            self.turn_remaining_rad, self._turn_sign, self._free_frames, self.turn_left,
-            self._calm_frames, *self._constants, wheels, state, onset, reflex,
-        )
-        if used == _BAD_PATTERN:
+        out = new_outputs(self.n_robots)
+        started = self._kernel(self.coefficients, self._turns, pattern, collision, turning, stuck,
+                               out)
+        if started == _BAD_PATTERN:
             raise ValueError(f"pattern must hold integer codes 0..4, got {pattern!r}")
-        if used == _BAD_TURNING:
+        if started == _BAD_TURNING:
             raise ValueError(f"turning must be finite, got {turning!r}")
-        if used:
-            robots = np.flatnonzero(onset | reflex)
-            self._draws[robots] = self._rng.random((robots.size, 2))
-        self.state, self.avoid_onset, self.reflex_onset = state, onset, reflex
-        return wheels[0], wheels[1]
+        if started:
+            robots = np.flatnonzero(out.avoid_onset | out.reflex_onset)
+            self._turns.next_turn_draws[robots] = self._rng.random((robots.size, 2))
+        self.state, self.avoid_onset, self.reflex_onset = (out.state, out.avoid_onset,
+                                                           out.reflex_onset)
+        return out.wheels[0], out.wheels[1]
 
     def _checked(self, pattern, collision, turning, stuck):
         n = self.n_robots
@@ -145,7 +146,7 @@ class Behaviour:
             raise ValueError(f"pattern must hold integer codes 0..4, got {pattern!r}")
         if turning.dtype.kind not in "iuf":
             raise ValueError(f"turning must be a float array, got {turning.dtype}")
-        # one dtype and layout per argument: one compiled kernel
+        # exactly the types _machine_code compiled for
         return (
             np.ascontiguousarray(pattern, dtype=np.int64),
             np.ascontiguousarray(collision),
@@ -154,23 +155,17 @@ class Behaviour:
         )
 
 
-def _kernel_constants(p, cfg, turn_rate):
-    """:func:`behaviour_step`'s constants, from ``forward`` to ``hold_frames``;
-    Eq. 13's terms in m/s (:mod:`arena.drive`)."""
-    return (
-        p.gain_v * p.speed_cm_s / CM_PER_M,  # forward wheel speed, m/s
-        p.gain_w / CM_PER_M,  # wheel speed per unit of TR', m/s
-        cfg.max_speed_m_s,
-        turn_rate / cfg.fps,  # turn per frame, rad
-        p.reflex_refractory_s * cfg.fps,  # frames
-        0.5 * cfg.wheel_base_m * cfg.fps,  # wheel m/s per rad a frame
-        p.avoid_min_turn_rad,
-        p.avoid_max_turn_rad,
-        p.collision_settle_s * cfg.fps,  # frames
-        TRACKING_MODES.index(p.tracking),
-        0.5 * p.turn_limit_rad_s * cfg.wheel_base_m,  # steering (m/s) at the limit
-        p.efference_hold_s * cfg.fps,  # frames
-    )
+def _machine_code(coefficients, turns, n):
+    """:func:`behaviour_step` compiled for the argument types ``Behaviour.step``
+    passes (``_checked``'s). Calling it skips numba's dispatcher, which types
+    a NamedTuple argument field by field at every call: some 2 us, more than
+    the kernel's work for a few robots. An array of another dtype or ndim
+    still fails to unbox, with a TypeError."""
+    example = (coefficients, turns, np.zeros(n, dtype=np.int64), np.zeros(n, dtype=bool),
+               np.zeros(n), np.zeros(n, dtype=bool), new_outputs(n))
+    compiled = behaviour_step.compile(tuple(numba.typeof(a) for a in example))
+    # numba returns the entry point but does not promise it: fall back to the dispatcher
+    return compiled if callable(compiled) else behaviour_step
 
 
 _BAD_PATTERN = -1
@@ -180,60 +175,69 @@ _EFFERENCE = 2
 
 
 @njit(cache=True)
-def behaviour_step(
-    pattern, collision, turning, stuck, draws,
-    remaining, turn_sign, free_frames, turn_left, calm_frames,
-    forward, steer, top, turn_per_frame, refractory_frames, half_base_fps, min_turn, max_turn,
-    settle_frames, tracking, steer_limit, hold_frames, wheels, state, onset, reflex,
-):
+def behaviour_step(coefficients, turns, pattern, collision, turning, stuck, out):
     """One frame of all robots' state machines (see the module docstring).
 
-    Updates ``remaining``, ``turn_sign``, ``free_frames``, ``turn_left`` and
-    ``calm_frames`` in place and fills ``wheels`` (2, n) (left, right m/s), ``state``,
-    ``onset`` and ``reflex``. Returns the number of turns started (each
-    used its row of ``draws``), or a negative code for bad input, found
-    before anything changes.
+    ``coefficients`` a BehaviourCoefficients; ``turns`` a TurnState, advanced
+    in place; the frame's inputs ``pattern`` (n,) int64, ``collision`` bool,
+    ``turning`` float64, ``stuck`` bool; ``out`` a BehaviourOutputs, filled
+    (all in :mod:`arena.behaviour_state`). Returns the number of turns
+    started (each used its row of ``turns.next_turn_draws``), or a negative
+    code for bad input, found before anything changes.
     """
+    c = coefficients
     n = pattern.shape[0]
+    # numba does not check bounds: arrays that do not fit would be read past their ends
+    fits = (collision.shape[0] == n and turning.shape[0] == n and stuck.shape[0] == n
+            and turns.turn_remaining_rad.shape[0] == n and turns.turn_left.shape[0] == n
+            and turns.next_turn_draws.shape == (n, 2) and turns.frames_since_turn.shape[0] == n
+            and turns.frames_since_fast_steering.shape[0] == n
+            and out.wheels.shape == (2, n) and out.state.shape[0] == n
+            and out.avoid_onset.shape[0] == n and out.reflex_onset.shape[0] == n)
+    if not fits:
+        raise ValueError("behaviour_step: the shapes of its arguments disagree")
     for i in range(n):
         if pattern[i] < IRRELEVANT or pattern[i] > TRANSLATION_LEFT:
             return _BAD_PATTERN
         if not np.isfinite(turning[i]):
             return _BAD_TURNING
+    draws, since_turn, since_fast = (turns.next_turn_draws, turns.frames_since_turn,
+                                     turns.frames_since_fast_steering)
+    onset, reflex = out.avoid_onset, out.reflex_onset
     started = 0
     for i in range(n):
-        rest = remaining[i]
+        rest = turns.turn_remaining_rad[i]
         onset[i] = False
         reflex[i] = False
         # the efference copy vetoes collisions during and just after a fast own turn
-        vetoed = tracking == _EFFERENCE and calm_frames[i] < hold_frames
+        vetoed = c.tracking_mode == _EFFERENCE and since_fast[i] < c.efference_hold_frames
         if rest <= 0.0:
-            if collision[i] and free_frames[i] >= settle_frames and not vetoed:
+            if collision[i] and since_turn[i] >= c.collision_settle_frames and not vetoed:
                 onset[i] = True
-            elif stuck[i] and free_frames[i] >= refractory_frames:
+            elif stuck[i] and since_turn[i] >= c.reflex_refractory_frames:
                 reflex[i] = True
             if onset[i] or reflex[i]:
                 # max - span * [0, 1) lies in (min, max]
-                rest = max_turn - (max_turn - min_turn) * draws[i, 0]
-                turn_left[i] = draws[i, 1] < 0.5
-                # CCW (right wheel forward) when turning left
-                turn_sign[i] = half_base_fps if turn_left[i] else -half_base_fps
+                rest = c.max_turn_rad - (c.max_turn_rad - c.min_turn_rad) * draws[i, 0]
+                turns.turn_left[i] = draws[i, 1] < 0.5
                 started += 1
         if rest > 0.0:
-            rot = min(rest, turn_per_frame)  # the last frame turns the remainder
+            rot = min(rest, c.turn_rad_per_frame)  # the last frame turns the remainder
             rest -= rot
-            wheels[0, i] = -rot * turn_sign[i]
-            wheels[1, i] = rot * turn_sign[i]
-            state[i] = AVOIDING
-            free_frames[i] = 0.0
+            # CCW (right wheel forward) when turning left
+            spin = c.wheel_m_s_per_rad_frame if turns.turn_left[i] else -c.wheel_m_s_per_rad_frame
+            out.wheels[0, i] = -rot * spin
+            out.wheels[1, i] = rot * spin
+            out.state[i] = AVOIDING
+            since_turn[i] = 0.0
         else:
-            s = steer * turning[i]  # Eq. 13's steering term g_w TR', m/s
-            fast = abs(s) > steer_limit
-            if tracking == _RATE_LIMIT and fast:
-                s = steer_limit if s > 0 else -steer_limit
-            calm_frames[i] = 0.0 if fast else calm_frames[i] + 1.0
-            wheels[0, i], wheels[1, i] = eq13_wheels(forward, s, top)
-            state[i] = TRACKING if pattern[i] >= TRANSLATION_RIGHT else WANDERING
-            free_frames[i] += 1.0
-        remaining[i] = rest
+            s = c.steering_gain_m_s * turning[i]  # Eq. 13's steering term g_w TR', m/s
+            fast = abs(s) > c.steering_limit_m_s
+            if c.tracking_mode == _RATE_LIMIT and fast:
+                s = c.steering_limit_m_s if s > 0 else -c.steering_limit_m_s
+            since_fast[i] = 0.0 if fast else since_fast[i] + 1.0
+            out.wheels[0, i], out.wheels[1, i] = eq13_wheels(c.forward_m_s, s, c.top_speed_m_s)
+            out.state[i] = TRACKING if pattern[i] >= TRANSLATION_RIGHT else WANDERING
+            since_turn[i] += 1.0
+        turns.turn_remaining_rad[i] = rest
     return started

@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 import arena
+from arena.behaviour import behaviour_step
+from arena.behaviour_state import BehaviourOutputs, TurnState, new_outputs, new_turn_state
 
 N = 4
 IDLE = np.full(N, arena.IRRELEVANT)
@@ -225,64 +227,83 @@ def test_turn_rate_is_the_twist_of_the_saturated_turn_wheels():
     assert fast.turn_rate_rad_s == pytest.approx(2 * 0.35 / 0.035)
 
 
-def _reference_step(pattern, collision, turning, stuck, draws, remaining, turn_sign, free_frames,
-                    turn_left, calm, forward, steer, top, turn_per_frame, refractory_frames,
-                    half_base_fps, min_turn, max_turn, settle_frames, tracking, steer_limit,
-                    hold_frames):
-    """Slow, obvious NumPy version of ``arena.behaviour.behaviour_step``; returns new arrays."""
-    mode = arena.TRACKING_MODES[tracking]
-    vetoed = (mode == "efference") & (calm < hold_frames)
-    free = remaining <= 0.0
-    onset = free & collision & (free_frames >= settle_frames) & ~vetoed
-    reflex = free & ~onset & stuck & (free_frames >= refractory_frames)
+def _reference_step(c, turns, pattern, collision, turning, stuck):
+    """Slow, obvious NumPy version of ``arena.behaviour.behaviour_step``; -> (the new
+    TurnState, the BehaviourOutputs, the number of turns started), new arrays."""
+    mode = arena.TRACKING_MODES[c.tracking_mode]
+    since_turn, since_fast = turns.frames_since_turn, turns.frames_since_fast_steering
+    vetoed = (mode == "efference") & (since_fast < c.efference_hold_frames)
+    free = turns.turn_remaining_rad <= 0.0
+    onset = free & collision & (since_turn >= c.collision_settle_frames) & ~vetoed
+    reflex = free & ~onset & stuck & (since_turn >= c.reflex_refractory_frames)
     start = onset | reflex
-    remaining = np.where(start, max_turn - (max_turn - min_turn) * draws[:, 0], remaining)
-    turn_left = np.where(start, draws[:, 1] < 0.5, turn_left)
-    turn_sign = np.where(start, np.where(turn_left, half_base_fps, -half_base_fps), turn_sign)
+    draws = turns.next_turn_draws
+    drawn = c.max_turn_rad - (c.max_turn_rad - c.min_turn_rad) * draws[:, 0]
+    remaining = np.where(start, drawn, turns.turn_remaining_rad)
+    turn_left = np.where(start, draws[:, 1] < 0.5, turns.turn_left)
+    spin = np.where(turn_left, c.wheel_m_s_per_rad_frame, -c.wheel_m_s_per_rad_frame)
     avoiding = remaining > 0.0
-    rot = np.where(avoiding, np.minimum(remaining, turn_per_frame), 0.0)
-    s = steer * turning
-    fast = np.abs(s) > steer_limit
+    rot = np.where(avoiding, np.minimum(remaining, c.turn_rad_per_frame), 0.0)
+    s = c.steering_gain_m_s * turning
+    fast = np.abs(s) > c.steering_limit_m_s
     if mode == "rate_limit":
-        s = np.clip(s, -steer_limit, steer_limit)
-    calm = np.where(avoiding, calm, np.where(fast, 0.0, calm + 1.0))
-    left = np.where(avoiding, -rot * turn_sign, np.clip(forward + s, -top, top))
-    right = np.where(avoiding, rot * turn_sign, np.clip(forward - s, -top, top))
+        s = np.clip(s, -c.steering_limit_m_s, c.steering_limit_m_s)
+    since_fast = np.where(avoiding, since_fast, np.where(fast, 0.0, since_fast + 1.0))
+    top = c.top_speed_m_s
+    left = np.where(avoiding, -rot * spin, np.clip(c.forward_m_s + s, -top, top))
+    right = np.where(avoiding, rot * spin, np.clip(c.forward_m_s - s, -top, top))
     tracking = pattern >= arena.TRANSLATION_RIGHT
     state = np.where(avoiding, arena.AVOIDING, np.where(tracking, arena.TRACKING, arena.WANDERING))
-    free_frames = np.where(avoiding, 0.0, free_frames + 1.0)
-    return (left, right, state, onset, reflex, remaining - rot, turn_sign, free_frames, turn_left,
-            calm, int(start.sum()))
+    since_turn = np.where(avoiding, 0.0, since_turn + 1.0)
+    new_turns = TurnState(remaining - rot, turn_left, draws.copy(), since_turn, since_fast)
+    out = BehaviourOutputs(np.stack([left, right]), state, onset, reflex)
+    return new_turns, out, int(start.sum())
 
 
 @pytest.mark.parametrize("tracking", arena.TRACKING_MODES)
 def test_kernel_matches_the_numpy_reference(tracking):
-    from arena.behaviour import behaviour_step
-
     n, rng = 6, np.random.default_rng(1)
     ctrl = _ctrl(10.0, n=n, gain_w=0.1, tracking=tracking, turn_limit_rad_s=0.3)
-    remaining, turn_sign = np.zeros(n), np.zeros(n)
-    free_frames, turn_left = np.full(n, np.inf), np.zeros(n, dtype=bool)
-    calm = np.full(n, np.inf)
+    turns = new_turn_state(np.zeros((n, 2)))
     starts = 0
     for _ in range(600):
         pattern = rng.integers(0, 5, n)
         collision, stuck = rng.random(n) < 0.05, rng.random(n) < 0.1
         turning = rng.normal(0, 6.0, n)
-        draws = rng.random((n, 2))
-        expected = _reference_step(pattern, collision, turning, stuck, draws, remaining, turn_sign,
-                                   free_frames, turn_left, calm, *ctrl._constants)
-        wheels = np.empty((2, n))
-        state, onset, reflex = np.empty(n, dtype=np.int64), np.empty(n, bool), np.empty(n, bool)
-        used = behaviour_step(pattern, collision, turning, stuck, draws, remaining, turn_sign,
-                              free_frames, turn_left, calm, *ctrl._constants,
-                              wheels, state, onset, reflex)
-        got = (wheels[0], wheels[1], state, onset, reflex, remaining, turn_sign, free_frames,
-               turn_left, calm, used)
-        for a, b in zip(got, expected):
-            np.testing.assert_array_equal(a, b)
-        starts += used
+        turns.next_turn_draws[:] = rng.random((n, 2))
+        expected_turns, expected_out, expected_started = _reference_step(
+            ctrl.coefficients, turns, pattern, collision, turning, stuck)
+        out = new_outputs(n)
+        started = behaviour_step(ctrl.coefficients, turns, pattern, collision, turning, stuck, out)
+        for got, expected in zip(turns + out, expected_turns + expected_out):
+            np.testing.assert_array_equal(got, expected)
+        assert started == expected_started
+        starts += started
     assert starts > 50
+
+
+def test_kernel_rejects_arguments_that_do_not_fit():
+    ctrl = _ctrl()
+    with pytest.raises(ValueError, match="shapes"):
+        behaviour_step(ctrl.coefficients, new_turn_state(np.zeros((N, 2))), IDLE, NO, ZERO, NO,
+                       new_outputs(N - 1))
+
+
+def test_coefficients_are_the_params_in_m_s_and_frames():
+    ctrl = _ctrl(10, n=1, gain_w=0.1, tracking="efference", turn_limit_rad_s=0.3,
+                 collision_settle_s=1, avoid_max_turn_rad=4)  # ints as floats: one kernel
+    c = ctrl.coefficients
+    assert c.forward_m_s == pytest.approx(0.1) and c.steering_gain_m_s == pytest.approx(0.001)
+    assert c.top_speed_m_s == 0.35
+    assert c.tracking_mode == arena.TRACKING_MODES.index("efference")
+    assert c.steering_limit_m_s == pytest.approx(0.3 * 0.035 / 2)  # yaw rate * base / 2
+    assert c.efference_hold_frames == pytest.approx(4.5)
+    assert (c.min_turn_rad, c.max_turn_rad) == (math.pi, 4.0)
+    assert c.turn_rad_per_frame == ctrl.turn_rate_rad_s / 30
+    assert c.wheel_m_s_per_rad_frame * c.turn_rad_per_frame == pytest.approx(0.1)
+    assert (c.collision_settle_frames, c.reflex_refractory_frames) == (30.0, 30.0)
+    types = {name: type(value) for name, value in c._asdict().items()}
+    assert types.pop("tracking_mode") is int and set(types.values()) == {float}
 
 
 def test_rate_limit_caps_the_tracking_turn_and_efference_vetoes_collisions():
