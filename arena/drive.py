@@ -12,8 +12,8 @@ and ``steering = g_w TR' / 100``::
 
 These are the only implementations: :func:`arena.behaviour.behaviour_step`
 calls :func:`eq13_wheels`, :class:`arena.World` calls
-:func:`wheels_to_twists` and :class:`arena.Behaviour` calls
-:func:`wheels_to_twist` for its turn rate.
+:func:`wheels_to_twists` and ``arena.behaviour_state.avoid_turn_rate_rad_s``
+calls :func:`wheels_to_twist` for the avoidance turn rate.
 """
 
 import numpy as np
