@@ -13,7 +13,7 @@ from render.camera import Camera
 from render.views import render_views
 from render.shading import ROBOT_GRAY, ROBOT_HEIGHT_M, Shading
 from render.texture import TEXTURES
-from render.topdown import topdown
+from render.topdown import topdown, topdown_pixels
 
-__all__ = ["Camera", "Shading", "TEXTURES", "render_views", "topdown", "ROBOT_GRAY",
-           "ROBOT_HEIGHT_M"]
+__all__ = ["Camera", "Shading", "TEXTURES", "render_views", "topdown", "topdown_pixels",
+           "ROBOT_GRAY", "ROBOT_HEIGHT_M"]

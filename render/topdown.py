@@ -8,7 +8,7 @@ import numpy as np
 from render.camera import Camera
 from render.scene import check_scene
 
-__all__ = ["topdown"]
+__all__ = ["topdown", "topdown_pixels"]
 
 _FLOOR_GRAY = 225  # one gray level in all three channels: fill() is ~10x faster than a BGR tuple
 _WALL_BGR = (40, 40, 40)
@@ -79,6 +79,19 @@ def topdown(
         cv2.circle(image, to_pixel(x, y), length(radius), (0, 0, 0), 1, cv2.LINE_AA, _SHIFT)
         cv2.line(image, to_pixel(x, y), to_pixel(*tip), (255, 255, 255), 2, cv2.LINE_AA, _SHIFT)
     return image
+
+
+def topdown_pixels(walls, discs, poses, points, scale_px_per_m: float = 1000.0,
+                   margin_m: float = 0.02) -> np.ndarray:
+    """(k, 2) int (column, row) of ``points`` (k, 2) metres in the image that
+    :func:`topdown` draws of the same scene with the same scale and margin (to
+    draw labels on it without re-deriving its framing)."""
+    poses, discs, walls, _ = check_scene(poses, discs, walls, None)
+    low, high = _bounds(walls, discs, poses, margin_m)
+    points = np.asarray(points, np.float64).reshape(-1, 2)
+    col = np.rint((points[:, 0] - low[0]) * scale_px_per_m)
+    row = np.rint((high[1] - points[:, 1]) * scale_px_per_m)
+    return np.stack([col, row], 1).astype(np.int64)
 
 
 def _colors(colors, n):

@@ -574,3 +574,14 @@ def test_noise_is_uncorrelated_in_space_and_across_frames():
     pairs += [(b[:, :, s:], a[:, :, :-s]) for s in (2, 4, 6)]
     for u, v in pairs:
         assert abs(corr(u, v)) < 0.05
+
+
+def test_topdown_pixels_land_on_what_topdown_drew():
+    walls = np.array([[0.0, 0.0, 0.7, 0.0], [0.7, 0.0, 0.7, 0.55], [0.7, 0.55, 0.0, 0.55],
+                      [0.0, 0.55, 0.0, 0.0]])
+    discs = np.array([[0.30, 0.20, 0.02, 0.1], [0.55, 0.40, 0.02, 0.9]])
+    poses = np.array([[0.1, 0.1, 0.0]])
+    image = render.topdown(walls, discs, poses)
+    (c0, r0), (c1, r1) = render.topdown_pixels(walls, discs, poses, discs[:, :2])
+    assert image[r0, c0].max() < 60  # the dark disc
+    assert image[r1, c1].min() > 200  # the light one

@@ -49,23 +49,11 @@ def state_colors_bgr(states, n) -> np.ndarray:
     return table[np.clip(np.asarray(states, np.int64), 0, len(table) - 1)]
 
 
-def _label_robots(image, walls, discs, poses, chosen, scale_px_per_m, margin_m=0.02):
-    """Each observer's index beside it and a ring round the chosen one, in place.
-
-    Pixels follow ``render.topdown``'s documented framing: every wall, disc
-    and observer plus ``margin_m``, ``scale_px_per_m``, +y up.
-    """
-    walls = np.asarray(walls, np.float64).reshape(-1, 4)
-    discs = np.asarray(discs, np.float64)
-    discs = discs if discs.size else np.zeros((0, 4))
-    xs = np.concatenate([walls[:, 0], walls[:, 2], discs[:, 0] - discs[:, 2],
-                         discs[:, 0] + discs[:, 2], poses[:, 0]])
-    ys = np.concatenate([walls[:, 1], walls[:, 3], discs[:, 1] - discs[:, 2],
-                         discs[:, 1] + discs[:, 2], poses[:, 1]])
-    left, top = xs.min() - margin_m, ys.max() + margin_m
+def _label_robots(image, walls, discs, poses, chosen, scale_px_per_m):
+    """Each observer's index beside it and a ring round the chosen one, in place."""
     ring = int(round(0.026 * scale_px_per_m))
-    for i, (x, y, _) in enumerate(poses):
-        col, row = int(round((x - left) * scale_px_per_m)), int(round((top - y) * scale_px_per_m))
+    pixels = render.topdown_pixels(walls, discs, poses, np.asarray(poses)[:, :2], scale_px_per_m)
+    for i, (col, row) in enumerate(pixels.tolist()):
         if i == chosen:
             cv2.circle(image, (col, row), ring, _TEXT, 2, cv2.LINE_AA)
         cv2.putText(image, str(i), (col + ring, row - ring), _FONT, 0.5, _TEXT, 1, cv2.LINE_AA)
