@@ -1,8 +1,12 @@
 """The synthetic neural vision system: LGMD1, LGMD2, DSN-R, DSN-L and the switch.
 
 Fu, Hu, Liu & Yue, Section II. Imports numpy and numba only.
+
+``step(params, state, frames) -> (state, output)`` advances a ``VisionState``
+by one frame; ``VisionSystem`` holds the params and the state and calls it.
 """
 
+from neural.coefficients import Coefficients
 from neural.params import (
     COMPARISONS,
     MODELS,
@@ -15,12 +19,14 @@ from neural.params import (
     VisionParams,
     with_overrides,
 )
-from neural.system import NEURONS, Pattern, VisionOutput, VisionState, VisionSystem
+from neural.state import Scratch, VisionState
+from neural.system import NEURONS, Pattern, VisionOutput, VisionSystem, step
 
 __all__ = [
     "COMPARISONS",
     "MODELS",
     "NEURONS",
+    "Coefficients",
     "DsnParams",
     "LaminaParams",
     "LgmdParams",
@@ -28,9 +34,11 @@ __all__ = [
     "Pattern",
     "RecognitionParams",
     "RetinaParams",
+    "Scratch",
     "VisionOutput",
     "VisionParams",
     "VisionState",
     "VisionSystem",
+    "step",
     "with_overrides",
 ]

@@ -5,15 +5,14 @@ from numba import njit
 __all__ = ["FASTMATH", "ORDERED_FASTMATH", "kernel", "ordered_kernel"]
 
 # Reassociation and contraction let LLVM vectorise the convolutions and the
-# lobula sums (about 3x); 'nnan' and 'ninf' are left out so that a NaN or an
-# infinity in the input stays visible instead of being optimised away.
+# lobula sums; 'nnan' and 'ninf' are left out so that a NaN or an infinity in
+# the input stays visible instead of being optimised away.
 FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
 
-# The same without 'reassoc', for loops with no reduction to vectorise. With
-# 'reassoc', the fused lamina's sums came out in one order when vision_step
-# was compiled in the running process and in another when it was loaded from
-# the disk cache: the first run after a fresh install gave other trials than
-# every later run. tests/test_neural_kernels.py compares the two.
+# The same without 'reassoc', for loops with no reduction to vectorise:
+# there, 'reassoc' would let LLVM pick a summation order per compilation, and
+# a fresh compile and a load from the disk cache must give the same bits
+# (tests/test_runs_arena.py, ..._compiled_afresh_or_loaded_from_the_cache).
 ORDERED_FASTMATH = FASTMATH - {"reassoc"}
 
 

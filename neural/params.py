@@ -6,24 +6,26 @@ which value was chosen and why.  Time constants are in milliseconds and are
 turned into per-frame coefficients from the frame interval
 (``VisionParams.fps``).  Units of the signal: gray levels (0-255) from the
 retina to the medulla; the Reichardt products are rescaled once (see
-``DsnParams.correlator_scale``).
+``DsnParams.correlator_scale``).  Each field declares its bounds and type
+beside it (:mod:`neural._fields`), checked when the dataclass is made.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+
+from neural._fields import check_fields, choice, integer, layer, number, with_overrides
 
 __all__ = [
     "COMPARISONS",
     "MODELS",
-    "RetinaParams",
-    "LaminaParams",
-    "MedullaParams",
-    "LgmdParams",
     "DsnParams",
+    "LaminaParams",
+    "LgmdParams",
+    "MedullaParams",
     "RecognitionParams",
+    "RetinaParams",
     "VisionParams",
     "lowpass_coefficient",
     "with_overrides",
@@ -45,32 +47,18 @@ def lowpass_coefficient(tau_ms: float, dt_ms: float) -> float:
     return dt_ms / (dt_ms + tau_ms)
 
 
-def _check_int(name: str, value: int, low: int, high: int) -> None:
-    # a float here would be truncated somewhere downstream, or fail there
-    if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
-        raise ValueError(f"{name} must be an int in [{low}, {high}], got {value!r}")
-
-
-def _check(name: str, value: float, low: float, high: float) -> None:
-    # NaN fails the comparison too, so it is rejected with the same message.
-    number = isinstance(value, (int, float)) and not isinstance(value, bool)
-    if not number or not (low <= value <= high):
-        raise ValueError(f"{name} must be in [{low}, {high}], got {value!r}")
-
-
 @dataclass(frozen=True)
 class RetinaParams:
     """Photoreceptors: temporal high-pass with persistence (Eq. 1)."""
 
-    persistence_frames: int = 2
+    persistence_frames: int = integer(2, 0, 8)
     """N_i (Eq. 1): how many past frames of P leak into the present. Table 1: 2."""
 
-    persistence_rate: float = 1.0
+    persistence_rate: float = number(1.0, 0.0, 10.0)
     """u (Eq. 1): a_i = (1 + e^{u i})^-1. Paper: u = 1."""
 
     def __post_init__(self):
-        _check_int("retina.persistence_frames", self.persistence_frames, 0, 8)
-        _check("retina.persistence_rate", self.persistence_rate, 0.0, 10.0)
+        check_fields(self, "retina")
 
     @property
     def persistence_weights(self) -> tuple[float, ...]:
@@ -85,42 +73,34 @@ class RetinaParams:
 class LaminaParams:
     """Band-pass (Eq. 2-3), ON/OFF split (Eq. 4), adaptation (Eq. 5-6)."""
 
-    excitatory_size_px: int = 5
+    excitatory_size_px: int = integer(5, 1, 31, odd=True)
     """Side of W_e (Eq. 2). The group's LGMD code uses 5 x 5."""
 
-    excitatory_sigma_px: float = 2.0
+    excitatory_sigma_px: float = number(2.0, 0.1, 20.0)
     """Gaussian sigma of W_e (Eq. 2); sigma 2 on 5 x 5 as in the group's code.
     Normalised to sum 1, so its weights lie in Table 1's 1/(4~128)."""
 
-    inhibitory_size_px: int = 9
+    inhibitory_size_px: int = integer(9, 1, 31, odd=True)
     """Side of W_i (Eq. 2): 'twice the size' of W_e, 9 x 9 (2 x 5 - 1 keeps
     a centre pixel)."""
 
-    inhibitory_sigma_px: float = 4.0
+    inhibitory_sigma_px: float = number(4.0, 0.1, 40.0)
     """Gaussian sigma of W_i (Eq. 2): twice that of W_e."""
 
-    inhibitory_weight: float = 0.25
+    inhibitory_weight: float = number(0.25, 0.0, 1.0)
     """Gain of P_i in P' = P_e - w P_i (Eq. 3); the paper writes w = 1.
     A balanced band-pass puts opposite-polarity flanks beside every fast
     edge, so OFF leaks into ON and LGMD2 loses its dark selectivity; 0.25
     keeps the edge enhancement and the polarity (README, Modelling choices)."""
 
-    tau_rise_ms: float = 1.0
+    tau_rise_ms: float = number(1.0, 0.0, 1000.0)
     """tau_1 (Eq. 5), fast onset of the adaptation state. Table 1: 1 ms."""
 
-    tau_decay_ms: float = 100.0
+    tau_decay_ms: float = number(100.0, 0.0, 10000.0)
     """tau_2 (Eq. 5), slow decay of the adaptation state. Table 1: 100 ms."""
 
     def __post_init__(self):
-        for name in ("excitatory_size_px", "inhibitory_size_px"):
-            size = getattr(self, name)
-            if not isinstance(size, int) or size < 1 or size % 2 == 0 or size > 31:
-                raise ValueError(f"lamina.{name} must be an odd int in [1, 31], got {size!r}")
-        _check("lamina.excitatory_sigma_px", self.excitatory_sigma_px, 0.1, 20.0)
-        _check("lamina.inhibitory_sigma_px", self.inhibitory_sigma_px, 0.1, 40.0)
-        _check("lamina.inhibitory_weight", self.inhibitory_weight, 0.0, 1.0)
-        _check("lamina.tau_rise_ms", self.tau_rise_ms, 0.0, 1000.0)
-        _check("lamina.tau_decay_ms", self.tau_decay_ms, 0.0, 10000.0)
+        check_fields(self, "lamina")
         if self.tau_rise_ms >= self.tau_decay_ms:
             raise ValueError(
                 f"lamina.tau_rise_ms must be < lamina.tau_decay_ms (tau_1 < tau_2), "
@@ -132,84 +112,74 @@ class LaminaParams:
 class MedullaParams:
     """Shared medulla stages: delayed signal D' (Eq. 7), W_l, DSN sampling (Eq. 9)."""
 
-    tau_delay_ms: float = 30.0
+    tau_delay_ms: float = number(30.0, 0.0, 1000.0)
     """tau_s (Eq. 7): time constant of D', the delayed F. Table 1: 10~200 ms;
     30 ms (about one frame at 30 fps) keeps D' one step behind F, which the
     Reichardt correlators of Eq. 9 need."""
 
-    on_inhibition_bias: float = 0.3
+    on_inhibition_bias: float = number(0.3, 0.0, 10.0)
     """w_1 (Eq. 7): weight of the lateral inhibition in S_on. Table 1: 0.3."""
 
-    off_local_bias: float = 0.6
+    off_local_bias: float = number(0.6, 0.0, 10.0)
     """w_2 (Eq. 7): weight of the local OFF signal in S_off. Table 1: 0.6."""
 
-    correlator_spacing_px: int = 2
+    correlator_spacing_px: int = integer(2, 1, 16)
     """d (Eq. 9): distance between the paired Reichardt cells. Table 1: 2~4."""
 
-    correlator_count: int = 3
+    correlator_count: int = integer(3, 1, 16)
     """N_c (Eq. 9): correlators per cell at d, 2d, .., N_c d. Table 1: 2~4."""
 
-    lateral_scale: float = 1.0
+    lateral_scale: float = number(1.0, 0.1, 2.0)
     """Scale of W_l (Eq. 7): W_l = scale x the group's kernel (sides 1/4,
     corners 1/8). Table 1 gives W_l only as 1/(4~8); 0.5 puts the sides at 1/8."""
 
     def __post_init__(self):
-        _check("medulla.tau_delay_ms", self.tau_delay_ms, 0.0, 1000.0)
-        _check("medulla.on_inhibition_bias", self.on_inhibition_bias, 0.0, 10.0)
-        _check("medulla.off_local_bias", self.off_local_bias, 0.0, 10.0)
-        _check_int("medulla.correlator_spacing_px", self.correlator_spacing_px, 1, 16)
-        _check_int("medulla.correlator_count", self.correlator_count, 1, 16)
-        _check("medulla.lateral_scale", self.lateral_scale, 0.1, 2.0)
+        check_fields(self, "medulla")
 
     @property
     def lateral_kernel(self) -> tuple[tuple[float, ...], ...]:
         """W_l (Eq. 7): the group's published LGMD kernel times ``lateral_scale``."""
-        g = self.lateral_scale
-        side, corner = g / 4, g / 8
+        scale = self.lateral_scale
+        side, corner = scale / 4, scale / 8
         return ((corner, side, corner), (side, 0.0, side), (corner, side, corner))
 
     @property
     def correlator_offsets(self) -> tuple[int, ...]:
         """The offsets i = d, 2d, .., N_c d of Eq. 9."""
-        d = self.correlator_spacing_px
-        return tuple(d * k for k in range(1, self.correlator_count + 1))
+        spacing = self.correlator_spacing_px
+        return tuple(spacing * k for k in range(1, self.correlator_count + 1))
 
 
 @dataclass(frozen=True)
 class LgmdParams:
     """One LGMD neuron: ON/OFF interaction (Eq. 8), lobula sigmoid, spiking (Eq. 10)."""
 
-    theta_on: float = 1.0
+    theta_on: float = number(1.0, 0.0, 1.0)
     """theta_1 (Eq. 8), weight of S_on. Table 1: 0~1."""
 
-    theta_off: float = 1.0
+    theta_off: float = number(1.0, 0.0, 1.0)
     """theta_2 (Eq. 8), weight of S_off. Table 1: 0~1."""
 
-    theta_on_off: float = 0.0
+    theta_on_off: float = number(0.0, 0.0, 1.0)
     """theta_3 (Eq. 8), weight of S_on S_off. Table 1: 0."""
 
-    k_sig: float = 0.6
+    k_sig: float = number(0.6, 1e-3, 100.0)
     """K_sig of the lobula sigmoid f(x) = (1 + e^{-|x|/(n K_sig)})^-1 - Delta_C.
     Table 1: 0.1~0.6; the top of the range leaves camera noise well below
     threshold on still scenes."""
 
-    delta_c: float = 0.0
+    delta_c: float = number(0.0, 0.0, 1.0)
     """Delta_C of the sigmoid; 0 gives the LGMD output range [0.5, 1)."""
 
-    k_sp: float = 4.0
+    k_sp: float = number(4.0, 0.0, 20.0)
     """K_sp (Eq. 10), spike gain. Table 1: 1~6."""
 
-    threshold: float = 0.7
+    threshold: float = number(0.7, 0.0, 1.0)
     """T_sp (Eq. 10), spiking threshold of the LGMDs. Table 1: 0.7."""
 
     def __post_init__(self):
-        _check("lgmd.theta_on", self.theta_on, 0.0, 1.0)
-        _check("lgmd.theta_off", self.theta_off, 0.0, 1.0)
-        _check("lgmd.theta_on_off", self.theta_on_off, 0.0, 1.0)
-        _check("lgmd.k_sig", self.k_sig, 1e-3, 100.0)
-        _check("lgmd.delta_c", self.delta_c, 0.0, 1.0)
-        _check("lgmd.k_sp", self.k_sp, 0.0, 20.0)
-        _check("lgmd.threshold", self.threshold, 0.0, 1.0)
+        # 'lgmd': with_overrides names the one written, 'lgmd1' or 'lgmd2'
+        check_fields(self, "lgmd")
 
 
 def _lgmd2_default() -> LgmdParams:
@@ -221,56 +191,51 @@ def _lgmd2_default() -> LgmdParams:
 class DsnParams:
     """DSN-R / DSN-L: lobula integration of Eq. 9 and spiking (Eq. 10)."""
 
-    correlator_scale: float = 1.0 / 64.0
+    correlator_scale: float = number(1.0 / 64.0, 1e-9, 1e3)
     """Unit of the Reichardt sum (Eq. 9): products of two gray-level signals
     divided by 64. Products of [0, 1] luminances never reach the DSN
     threshold with K_sig in 0.1~0.6; 1/64 puts a robot crossing the view at
     0.8-0.9 and keeps a centred looming below 0.03."""
 
-    k_sig: float = 0.2
+    k_sig: float = number(0.2, 1e-3, 100.0)
     """K_sig of the DSN sigmoid. Table 1: 0.1~0.6."""
 
-    delta_c: float = 0.5
+    delta_c: float = number(0.5, 0.0, 0.99)
     """Delta_C (Eq. 9-10): the DSN output is U = (f(|x|) - Delta_C) / (1 - Delta_C),
     clipped to [0, 1) and signed by the direction of x (f, the sigmoid, lies in
     [0.5, 1) for |x| >= 0), so DSN-R lies in [0, 1) and DSN-L in (-1, 0]. At the
     default 0.5 this is 2 f(|x|) - 1. At most 0.99: the mapping divides by
     1 - Delta_C."""
 
-    k_sp: float = 4.0
+    k_sp: float = number(4.0, 0.0, 20.0)
     """K_sp (Eq. 10), spike gain. Table 1: 1~6."""
 
-    threshold: float = 0.2
+    threshold: float = number(0.2, 0.0, 1.0)
     """T_sp (Eq. 10), spiking threshold of the DSNs. Table 1: 0.2."""
 
     def __post_init__(self):
-        _check("dsn.correlator_scale", self.correlator_scale, 1e-9, 1e3)
-        _check("dsn.k_sig", self.k_sig, 1e-3, 100.0)
-        # the mapping divides by 1 - Delta_C
-        _check("dsn.delta_c", self.delta_c, 0.0, 0.99)
-        _check("dsn.k_sp", self.k_sp, 0.0, 20.0)
-        _check("dsn.threshold", self.threshold, 0.0, 1.0)
+        check_fields(self, "dsn")
 
 
 @dataclass(frozen=True)
 class RecognitionParams:
     """The switch (Section II.B), collision confirmation (Eq. 11), turning (Eq. 12)."""
 
-    collision_spikes: int = 6
+    collision_spikes: int = integer(6, 1, 10_000)
     """N_sp (Eq. 11): LGMD spikes needed within the window. Table 1: 6."""
 
-    window_frames: int = 4
+    window_frames: int = integer(4, 1, 1000)
     """N_t (Eq. 11): frames of the window, the present one included. Table 1: 4.
     The same window holds the spike counts the switch compares."""
 
-    turning_gain: float = 15.0
+    turning_gain: float = number(15.0, 0.0, 1000.0)
     """sigma_1 (Eq. 12): TR = sigma_1 U_dsn. Table 1: 15."""
 
-    tau_turning_ms: float = 10.0
+    tau_turning_ms: float = number(10.0, 0.0, 100_000.0)
     """tau_3 (Eq. 12), low-pass of TR. Table 1: 10 (unit not given; ms like
     the other time constants)."""
 
-    comparison: str = "raw"
+    comparison: str = choice("raw", COMPARISONS)
     """How the switch (Section II.B) weighs the two sides' spikes over the
     window; the paper says only that the side 'with higher spiking rate' wins.
     'raw': LGMD1 + LGMD2 against DSN-R + DSN-L, counted as they are (the
@@ -282,38 +247,30 @@ class RecognitionParams:
     of their top rate. Ties go to the LGMDs in every case."""
 
     def __post_init__(self):
-        _check_int("recognition.collision_spikes", self.collision_spikes, 1, 10_000)
-        _check_int("recognition.window_frames", self.window_frames, 1, 1000)
-        _check("recognition.turning_gain", self.turning_gain, 0.0, 1000.0)
-        _check("recognition.tau_turning_ms", self.tau_turning_ms, 0.0, 100_000.0)
-        if self.comparison not in COMPARISONS:
-            raise ValueError(f"recognition.comparison must be one of {', '.join(COMPARISONS)}, "
-                             f"got {self.comparison!r}")
+        check_fields(self, "recognition")
 
 
 @dataclass(frozen=True)
 class VisionParams:
     """The whole vision system: one model variant and its layers."""
 
-    model: str = "lgmds+dsns"
+    model: str = choice("lgmds+dsns", MODELS)
     """'lgmds+dsns' (the paper's system), 'lgmd1+lgmd2' (hybrid, no DSNs) or
     'lgmd2' (LGMD2 alone)."""
 
-    fps: float = 30.0
+    fps: float = number(30.0, 1.0, 10_000.0)
     """Frame rate; the Colias camera runs at 30 fps (paper Section III)."""
 
-    retina: RetinaParams = field(default_factory=RetinaParams)
-    lamina: LaminaParams = field(default_factory=LaminaParams)
-    medulla: MedullaParams = field(default_factory=MedullaParams)
-    lgmd1: LgmdParams = field(default_factory=LgmdParams)
-    lgmd2: LgmdParams = field(default_factory=_lgmd2_default)
-    dsn: DsnParams = field(default_factory=DsnParams)
-    recognition: RecognitionParams = field(default_factory=RecognitionParams)
+    retina: RetinaParams = layer(RetinaParams)
+    lamina: LaminaParams = layer(LaminaParams)
+    medulla: MedullaParams = layer(MedullaParams)
+    lgmd1: LgmdParams = layer(LgmdParams)
+    lgmd2: LgmdParams = layer(LgmdParams, _lgmd2_default)
+    dsn: DsnParams = layer(DsnParams)
+    recognition: RecognitionParams = layer(RecognitionParams)
 
     def __post_init__(self):
-        if self.model not in MODELS:
-            raise ValueError(f"unknown model {self.model!r}; choose one of {', '.join(MODELS)}")
-        _check("fps", self.fps, 1.0, 10_000.0)
+        check_fields(self, "")
 
     @property
     def spike_thresholds(self) -> tuple[float, float, float, float]:
@@ -333,10 +290,6 @@ class VisionParams:
     @property
     def frame_interval_ms(self) -> float:
         return 1000.0 / self.fps
-
-    @property
-    def model_index(self) -> int:
-        return MODELS.index(self.model)
 
     @property
     def uses_lgmd1(self) -> bool:
@@ -365,37 +318,3 @@ class VisionParams:
     def turning_coefficient(self) -> float:
         """Per-frame gain of TR' (tau_3)."""
         return lowpass_coefficient(self.recognition.tau_turning_ms, self.frame_interval_ms)
-
-
-def with_overrides(params: VisionParams, overrides: dict) -> VisionParams:
-    """A copy of ``params`` with dotted-name overrides, e.g. {"lgmd1.k_sig": 0.4}.
-
-    Unknown names raise a ValueError naming them; values are range-checked by
-    the dataclasses.
-    """
-    nested: dict[str, dict] = {}
-    top: dict = {}
-    for key, value in overrides.items():
-        head, _, tail = key.partition(".")
-        names = {f.name for f in dataclasses.fields(VisionParams)}
-        if head not in names or (tail and not dataclasses.is_dataclass(getattr(params, head))):
-            raise ValueError(f"unknown vision parameter {key!r}")
-        if tail:
-            layer = getattr(params, head)
-            if tail not in {f.name for f in dataclasses.fields(layer)}:
-                raise ValueError(f"unknown vision parameter {key!r}")
-            nested.setdefault(head, {})[tail] = value
-        else:
-            top[head] = value
-    for head, changes in nested.items():
-        try:
-            top[head] = dataclasses.replace(getattr(params, head), **changes)
-        except ValueError as error:
-            raise ValueError(_as_written(str(error), head)) from None
-    return dataclasses.replace(params, **top)
-
-
-def _as_written(message: str, head: str) -> str:
-    """A layer's error under the name the user wrote: 'lgmd1.k_sig', not 'lgmd.k_sig'."""
-    prefix, dot, rest = message.partition(".")
-    return f"{head}.{rest}" if dot and prefix.isidentifier() else message

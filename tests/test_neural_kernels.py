@@ -1,10 +1,15 @@
-"""The numba kernels against the slow NumPy reference, layer by layer."""
+"""The numba kernels against the slow NumPy reference, layer by layer; the
+pure step, the state and the work space."""
 
+import pathlib
+
+import numba
 import numpy as np
 import pytest
+from reference_neural import ReferenceVision
 
 import neural
-from reference_neural import ReferenceVision
+from neural import kernels, lobula
 from runs.experiments.synthetic import make_clip
 
 
@@ -112,7 +117,8 @@ def test_decaying_state_never_goes_subnormal():
         vision.step(f[None])
     tiny = np.finfo(np.float32).tiny
     s = vision.state
-    for name, array in (("retina", s.retina), ("adapt", s.adapt), ("delay", s.delay)):
+    for name, array in (("persistence", s.persistence), ("adaptation", s.adaptation),
+                        ("delayed", s.delayed)):
         nonzero = np.abs(array[array != 0])
         assert nonzero.size == 0 or nonzero.min() >= tiny, name
 
@@ -151,7 +157,7 @@ def test_lateral_scale_matches_reference():
 def test_comparisons_differ_where_they_should():
     """A DSN at 24 spikes a frame against LGMDs at 3: raw lets the DSN win,
     capped and normalised weigh it down to the LGMDs' scale."""
-    import neural.kernels as k
+    from neural.lobula import sides
 
     params = neural.VisionParams()
     assert params.spike_ceilings == (3, 3, 24)
@@ -159,8 +165,100 @@ def test_comparisons_differ_where_they_should():
     counts = hist.sum(axis=0)
     rates = {}
     for how in neural.COMPARISONS:
-        c = k.pack_coefficients(neural.with_overrides(params, {"recognition.comparison": how}))
-        rates[how] = k._sides(hist, counts, 0, c)
+        changed = neural.with_overrides(params, {"recognition.comparison": how})
+        rates[how] = sides(hist, counts, neural.Coefficients.of(changed))
     assert rates["raw"] == (24.0, 32.0)  # the DSN wins
     assert rates["capped"] == (24.0, 24.0)  # a tie: the LGMDs
     assert rates["normalised"] == pytest.approx((4.0, 4 / 3))  # frames at top rate
+
+
+def test_pure_step_is_the_system_step_and_advances_the_state_in_place():
+    rng = np.random.default_rng(13)
+    clip = _random_sequence(rng, 12, 72, 99).astype(np.float32)
+    params = neural.VisionParams()
+    vision = neural.VisionSystem(params, n_robots=2)
+    state = neural.VisionState.zeros(params, 2, 72, 99)
+    for t in range(12):
+        frames = np.stack([clip[t], clip[-1 - t]])
+        before = state.luminance.copy()
+        returned, out = neural.step(params, state, frames, record=1)
+        assert returned is state
+        assert not np.array_equal(state.luminance, before)  # moved on, in place
+        expected = vision.step(frames, record=1)
+        for name in ("potentials", "spikes", "pattern", "collision", "turning"):
+            np.testing.assert_array_equal(getattr(out, name), getattr(expected, name))
+        for name in kernels.LAYER_NAMES:
+            np.testing.assert_array_equal(out.layers[name], expected.layers[name])
+
+
+def test_a_copied_state_goes_on_as_the_original():
+    rng = np.random.default_rng(14)
+    clip = _random_sequence(rng, 16, 72, 99).astype(np.float32)
+    params = neural.VisionParams()
+    state = neural.VisionState.zeros(params, 1, 72, 99)
+    for t in range(8):
+        neural.step(params, state, clip[t][None])
+    copy = state.copy()
+    assert all(a is not b for a, b in zip(copy, state))
+    for t in range(8, 16):
+        _, one = neural.step(params, state, clip[t][None])
+        _, other = neural.step(params, copy, clip[t][None])
+        np.testing.assert_array_equal(one.potentials, other.potentials)
+        assert one.turning[0] == other.turning[0]
+
+
+def test_systems_of_one_size_share_a_work_space_but_nothing_else():
+    """The work space of a frame size is shared in a thread: a model without DSNs
+    recorded after one with them still shows an empty DSN map."""
+    rng = np.random.default_rng(15)
+    clip = _random_sequence(rng, 10, 72, 99).astype(np.float32)
+    models = ("lgmds+dsns", "lgmd1+lgmd2")
+    alone = {}
+    for model in models:
+        vision = neural.VisionSystem(neural.VisionParams(model=model))
+        alone[model] = [vision.step(f[None], record=0) for f in clip]
+    together = {model: neural.VisionSystem(neural.VisionParams(model=model)) for model in models}
+    for t, f in enumerate(clip):
+        for model in models:
+            out = together[model].step(f[None], record=0)
+            np.testing.assert_array_equal(out.potentials, alone[model][t].potentials)
+            for name in kernels.LAYER_NAMES:
+                np.testing.assert_array_equal(out.layers[name], alone[model][t].layers[name])
+    assert not out.layers["dsn"].any()
+
+
+def test_a_state_made_for_other_params_is_refused():
+    params = neural.VisionParams()
+    longer = neural.with_overrides(params, {"recognition.window_frames": 6})
+    frames = np.zeros((1, 72, 99), np.uint8)
+    with pytest.raises(ValueError, match="state does not fit"):
+        neural.step(params, neural.VisionState.zeros(longer, 1, 72, 99), frames)
+    with pytest.raises(ValueError, match="frames must have shape"):
+        neural.step(params, neural.VisionState.zeros(params, 2, 72, 99), frames)
+
+
+def test_pattern_and_comparison_values_are_the_kernels():
+    assert [int(p) for p in neural.Pattern] == [lobula.IRRELEVANT, lobula.RECESSION,
+                                                lobula.LOOMING, lobula.TRANSLATION_RIGHT,
+                                                lobula.TRANSLATION_LEFT]
+    assert [neural.COMPARISONS.index(c) for c in ("raw", "capped", "normalised")] == [
+        lobula.RAW, lobula.CAPPED, lobula.NORMALISED]
+
+
+def test_the_cached_vision_step_is_not_older_than_the_modules_it_holds():
+    """numba keys the disk cache of vision_step on neural/kernels.py alone
+    (numba issue 1833), while the machine code cached holds the code and
+    constants of kernels.DEPENDENCIES: after an edit to one of them, a cache
+    written before it would still be loaded."""
+    folder = pathlib.Path(kernels.__file__).parent
+    entry = (folder / "kernels.py").stat().st_mtime
+    newest = max((folder / f"{name}.py").stat().st_mtime for name in kernels.DEPENDENCIES)
+    places = [folder / "__pycache__"]
+    if numba.config.CACHE_DIR:
+        places.append(pathlib.Path(numba.config.CACHE_DIR))
+    cached = [path for place in places if place.is_dir()
+              for path in place.rglob("kernels.vision_step-*.nbc")]
+    # a file older than kernels.py is not loaded (numba checks that file's stamp)
+    stale = [path.name for path in cached if entry <= path.stat().st_mtime < newest]
+    assert not stale, ("neural/kernels.py is older than a module its cached machine code "
+                       "holds: touch neural/kernels.py")

@@ -1,5 +1,6 @@
 """Parameters, API contract and bad input of the vision system."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -131,3 +132,38 @@ def test_bad_system_arguments():
     with pytest.raises(ValueError, match="record"):
         vision.step(np.zeros((2, 72, 99), np.uint8), record=5)
 
+
+
+LAYERS = [neural.RetinaParams, neural.LaminaParams, neural.MedullaParams, neural.LgmdParams,
+          neural.DsnParams, neural.RecognitionParams, neural.VisionParams]
+
+
+def test_every_field_declares_what_it_takes():
+    for layer in LAYERS:
+        for spec in dataclasses.fields(layer):
+            assert "kind" in spec.metadata, f"{layer.__name__}.{spec.name}"
+
+
+@pytest.mark.parametrize("layer", LAYERS, ids=lambda layer: layer.__name__)
+def test_declared_bounds_are_checked(layer):
+    prefix = {neural.LgmdParams: "lgmd", neural.VisionParams: ""}.get(
+        layer, layer.__name__.removesuffix("Params").lower())
+    for spec in dataclasses.fields(layer):
+        kind, name = spec.metadata["kind"], f"{prefix}.{spec.name}".lstrip(".")
+        if kind is int:
+            low, high = spec.metadata["range"]
+            bad = [float(low), True, low - 1, high + 1]
+            what = "an odd int" if spec.metadata["odd"] else "an int"
+            message = f"{name} must be {what} in [{low}, {high}], got "
+        elif kind is float:
+            low, high = spec.metadata["range"]
+            bad = [True, float("nan"), "1", low - 1.0, high + 1.0]
+            message = f"{name} must be in [{low}, {high}], got "
+        elif kind is str:
+            bad, message = ["nope"], f"{name} must be one of "
+        else:
+            bad, message = [3], f"{name} must be a {kind.__name__}, got 3"
+        for value in bad:
+            with pytest.raises(ValueError) as error:
+                layer(**{spec.name: value})
+            assert str(error.value).startswith(message), (value, str(error.value))
