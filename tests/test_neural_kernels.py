@@ -6,7 +6,7 @@ import pathlib
 import numba
 import numpy as np
 import pytest
-from reference_neural import ReferenceVision
+from neural.reference import ReferenceVision
 
 import neural
 from neural import kernels, lobula

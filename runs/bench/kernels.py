@@ -3,8 +3,6 @@ core (best of several timed repeats, after a warm-up)."""
 
 from __future__ import annotations
 
-import importlib.util
-import pathlib
 import time
 
 import numpy as np
@@ -18,7 +16,6 @@ COUNTS = (1, 4, 7, 16, 64)
 SIZES = ((99, 72), (198, 144), (396, 288))
 
 
-REPO = pathlib.Path(__file__).resolve().parents[2]
 
 
 def best_rate(step, items_per_call: int, seconds: float, repeats: int = 5) -> float:
@@ -41,14 +38,10 @@ def best_rate(step, items_per_call: int, seconds: float, repeats: int = 5) -> fl
 
 
 def load_reference():
-    """The slow NumPy reference of tests/, when the source tree is at hand."""
-    path = REPO / "tests" / "reference_neural.py"
-    if not path.is_file():
-        return None
-    spec = importlib.util.spec_from_file_location("reference_neural", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.ReferenceVision
+    """The slow NumPy reference of the vision system (neural.reference)."""
+    from neural.reference import ReferenceVision
+
+    return ReferenceVision
 
 
 def _frames(n, height, width, n_frames=32, seed=0):
@@ -103,7 +96,7 @@ def format_neural(result) -> str:
                      f"{row['robot_frames_per_s']:>15,.0f} "
                      f"{'' if ratio is None else f'{ratio:>11.0f}x'}")
     ref = result.get("reference_robot_frames_per_s")
-    lines.append("NumPy reference (tests/reference_neural.py): "
+    lines.append("NumPy reference (neural/reference.py): "
                  + ("not available (no source tree)" if ref is None else f"{ref:,.0f} robot-frames/s"))
     return "\n".join(lines)
 

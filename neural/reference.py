@@ -2,7 +2,8 @@
 
 Written straight from the paper's equations in float64, with full 2-D
 kernels (no separability tricks), so that the numba kernels can be checked
-against it layer by layer.
+against it layer by layer (tests/test_neural_kernels.py), and so that the
+benchmark can say how much faster they are. Never on a hot path.
 """
 
 import math
@@ -11,6 +12,8 @@ import numpy as np
 
 from neural.kernels import FLUSH
 from neural.params import VisionParams
+
+__all__ = ["ReferenceVision"]
 
 
 def gaussian_2d(size, sigma):
