@@ -26,8 +26,9 @@ SIGNED_LAYERS = frozenset({"dsn"})
 """Layers quantised symmetrically on every frame, even one without negative
 values, so that their zero does not jump between black and mid-gray."""
 
-# zlib's own default level: 10-15 % smaller than OpenCV's 1, at no cost that shows
-_PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 6]
+# the fastest level: a recording at every frame costs 7x an unlogged trial here, 13x at
+# zlib's default 6, whose files are only 6 % smaller
+_PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 1]
 
 
 def encode_png(image) -> bytes:
