@@ -1,0 +1,68 @@
+"""The arena as PettingZoo / Gymnasium environments: their API checkers, seeding,
+and the paper's controller as a policy."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pettingzoo")
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+from pettingzoo.test import parallel_api_test  # noqa: E402
+
+from runs.envs import ArenaEnv, ArenaParallelEnv, PaperController  # noqa: E402
+from runs.experiments.trial import TrialConfig  # noqa: E402
+
+SHORT = TrialConfig(robots=3, minutes=0.05, speed_cm_s=10.0)
+
+
+@pytest.mark.parametrize("observation", ["view", "neurons"])
+def test_parallel_env_passes_the_pettingzoo_api_test(observation):
+    parallel_api_test(ArenaParallelEnv(SHORT, observation=observation), num_cycles=40)
+
+
+@pytest.mark.filterwarnings("ignore::UserWarning")
+def test_single_robot_env_passes_the_gymnasium_checker():
+    check_env(ArenaEnv(SHORT), skip_render_check=True)
+
+
+def _rollout(env, seed, frames=40):
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(7)
+    seen = [np.stack([obs[a] for a in env.possible_agents])]
+    for _ in range(frames):
+        actions = {a: rng.uniform(-10, 30, 2).astype(np.float32) for a in env.agents}
+        obs, rewards, _, _, _ = env.step(actions)
+        seen.append(np.stack([obs[a] for a in env.possible_agents]))
+    return np.stack(seen)
+
+
+def test_same_seed_same_actions_same_observations():
+    a = _rollout(ArenaParallelEnv(SHORT), seed=3)
+    b = _rollout(ArenaParallelEnv(SHORT), seed=3)
+    c = _rollout(ArenaParallelEnv(SHORT), seed=4)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_the_papers_controller_drives_every_robot_and_contacts_cost_reward():
+    env = ArenaParallelEnv(TrialConfig(robots=4, minutes=0.2, speed_cm_s=10.0),
+                           render_mode="rgb_array")
+    obs, _ = env.reset(seed=1)
+    controller = PaperController(env.config, env.possible_agents)
+    start = env.trial.world.poses().copy()
+    total, contacts = 0.0, 0
+    while env.agents:
+        obs, rewards, _, _, infos = env.step(controller(obs))
+        total += sum(rewards.values())
+        contacts += sum(1 for i in infos.values() for e in i["events"] if e[2] == "contact")
+    assert total == -contacts
+    moved = np.linalg.norm(env.trial.world.poses()[:, :2] - start[:, :2], axis=1)
+    assert (moved > 0.05).all()  # 12 s at 10 cm/s: everyone went somewhere
+    frame = env.render()
+    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
+
+
+def test_bad_options_are_clear():
+    with pytest.raises(ValueError, match="observation"):
+        ArenaParallelEnv(SHORT, observation="pixels")
+    with pytest.raises(ValueError, match="render_mode"):
+        ArenaEnv(SHORT, render_mode="human")
