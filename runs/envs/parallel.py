@@ -19,9 +19,26 @@ from pettingzoo import ParallelEnv
 
 from runs.experiments.trial import Trial, TrialConfig
 
-__all__ = ["ArenaParallelEnv", "OBSERVATIONS", "collision_reward"]
+__all__ = ["ArenaParallelEnv", "OBSERVATIONS", "collision_reward", "seeded", "topdown_rgb"]
 
 OBSERVATIONS = ("view", "neurons")
+
+
+def seeded(config: TrialConfig, seed) -> TrialConfig:
+    """``config`` with ``seed`` (unchanged when seed is None)."""
+    return config if seed is None else TrialConfig.from_dict({**config.to_dict(),
+                                                               "seed": int(seed)})
+
+
+def topdown_rgb(trial):
+    """The arena from above, RGB uint8, or None before the first reset."""
+    if trial is None:
+        return None
+    import render
+
+    bgr = render.topdown(trial.walls, trial.discs, trial.world.poses(), cam=trial.camera,
+                         own=trial.own)
+    return np.ascontiguousarray(bgr[..., ::-1])
 
 
 def collision_reward(events, robot: int) -> float:
@@ -69,9 +86,7 @@ class ArenaParallelEnv(ParallelEnv):
         return spaces.Box(-self._top_cm_s, self._top_cm_s, (2,), np.float32)
 
     def reset(self, seed=None, options=None):
-        config = self.config if seed is None else TrialConfig.from_dict(
-            {**self.config.to_dict(), "seed": int(seed)})
-        self.trial = Trial(config)
+        self.trial = Trial(seeded(self.config, seed))
         self.agents = list(self.possible_agents)
         self._frame = 0
         self._see()
@@ -100,14 +115,7 @@ class ArenaParallelEnv(ParallelEnv):
         return observations, rewards, terminations, truncations, infos
 
     def render(self):
-        if self.render_mode != "rgb_array" or self.trial is None:
-            return None
-        import render
-
-        trial = self.trial
-        bgr = render.topdown(trial.walls, trial.discs, trial.world.poses(), cam=trial.camera,
-                             own=trial.own)
-        return np.ascontiguousarray(bgr[..., ::-1])
+        return topdown_rgb(self.trial) if self.render_mode == "rgb_array" else None
 
     def close(self):
         self.trial = None

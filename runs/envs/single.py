@@ -7,7 +7,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from runs.envs.parallel import collision_reward
+from runs.envs.parallel import collision_reward, seeded, topdown_rgb
 from runs.experiments.trial import Trial, TrialConfig
 
 __all__ = ["ArenaEnv"]
@@ -35,9 +35,7 @@ class ArenaEnv(gymnasium.Env):
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
-        config = self.config if seed is None else TrialConfig.from_dict(
-            {**self.config.to_dict(), "seed": int(seed)})
-        self.trial = Trial(config)
+        self.trial = Trial(seeded(self.config, seed))
         self._frame = 0
         self._see()
         return self.trial.views[0].copy(), {}
@@ -59,14 +57,7 @@ class ArenaEnv(gymnasium.Env):
         return (trial.views[0].copy(), self.reward(events, 0), False, truncated, info)
 
     def render(self):
-        if self.render_mode != "rgb_array" or self.trial is None:
-            return None
-        import render
-
-        trial = self.trial
-        bgr = render.topdown(trial.walls, trial.discs, trial.world.poses(), cam=trial.camera,
-                             own=trial.own)
-        return np.ascontiguousarray(bgr[..., ::-1])
+        return topdown_rgb(self.trial) if self.render_mode == "rgb_array" else None
 
     def _see(self):
         self.trial.render()
