@@ -10,7 +10,8 @@ import math
 
 from runs.errors import UserError
 
-__all__ = ["TABLE_HINTS", "integer", "integers", "names", "number", "numbers", "positive_seconds"]
+__all__ = ["TABLE_HINTS", "integer", "integers", "names", "number", "numbers", "positive_seconds",
+           "runner"]
 
 #: Settings of one trial that a table file may not hold: a table runs a grid.
 TABLE_HINTS = {
@@ -76,3 +77,13 @@ def names(name: str, value, allowed) -> tuple[str, ...]:
             raise UserError(f"{name}: unknown {name.rstrip('s')} {item!r}; choose from "
                             f"{', '.join(allowed)}")
     return tuple(items)
+
+
+def runner(workers, scheduler, prefix: str = "") -> None:
+    """The pool's size and the Dask address, when given (``prefix``: '--' for flags)."""
+    from runs.execution.parallel import check_scheduler
+
+    if workers is not None:
+        integer(f"{prefix}workers", workers, 1, 1024)
+    if scheduler is not None:
+        check_scheduler(scheduler)

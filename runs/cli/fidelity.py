@@ -14,12 +14,8 @@ __all__ = ["register"]
 
 def _check_runner(args) -> None:
     from runs.cli import checks
-    from runs.execution.parallel import check_scheduler
 
-    if args.workers is not None:
-        checks.integer("--workers", args.workers, 1, 1024)
-    if args.scheduler is not None:
-        check_scheduler(args.scheduler)
+    checks.runner(args.workers, args.scheduler, prefix="--")
 
 
 def _require(module: str, extra: str) -> None:
@@ -73,15 +69,12 @@ def _replay(out, summary, rows, frames_back):
     n = int(summary["robots"])
     poses = np.stack([table[c].to_numpy() for c in ("x", "y", "heading")], 1).reshape(-1, n, 3)
     onsets = [(int(r["frame"]), int(r["robot"])) for r in rows]
-    from tqdm import tqdm
-
-    from runs.execution.progress import announce_compile
+    from runs.execution.progress import announce_compile, bar
 
     announce_compile()
-    with tqdm(total=frames_back, unit="frame", desc=f"replaying {len(onsets)} onsets",
-              file=sys.stderr, disable=not sys.stderr.isatty()) as bar:
+    with bar(frames_back, "frame", desc=f"replaying {len(onsets)} onsets") as shown:
         fired = replay_onsets(replay_config(summary), poses, onsets, frames_back,
-                              progress=lambda k: bar.update(1))
+                              progress=lambda k: shown.update(1))
     with open(out / "counterfactual.csv", "w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(("frame", "robot", "class", *SCENES))
@@ -121,7 +114,9 @@ def _cmd_calibrate(args) -> int:
             print(f"[{k}/{args.trials}] candidates evaluated", file=sys.stderr, flush=True)
 
     stopped = None
-    with _bar(args.trials, "candidates") as bar:
+    from runs.execution.progress import bar as candidates_bar
+
+    with candidates_bar(args.trials, "candidate") as bar:
         try:
             with executor(args.workers, args.scheduler) as pool:
                 records = calibrate.search(args.trials, args.seed, spec, pool, progress=progress)
@@ -182,12 +177,6 @@ def _out_dir(path) -> pathlib.Path:
     from runs.execution.outputs import writable_dir
 
     return writable_dir(path)
-
-
-def _bar(total, unit):
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit=unit[:-1], file=sys.stderr, disable=not sys.stderr.isatty())
 
 
 def register(sub) -> None:

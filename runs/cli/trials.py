@@ -177,7 +177,6 @@ def _print_summary(summary) -> None:
 def _table_grid(fields, options) -> dict:
     """The table's grid and runner settings, every value checked before any trial."""
     from runs.cli import checks
-    from runs.execution.parallel import check_scheduler
     from runs.experiments.table import MODELS, ROBOTS, SPEEDS
 
     seeds = checks.integer("seeds", options.get("seeds", 1), 1, 100_000)
@@ -193,10 +192,7 @@ def _table_grid(fields, options) -> dict:
         "scheduler": options.get("scheduler"),
         "minutes": fields.get("minutes", 1.0),  # TrialConfig's default
     }
-    if grid["workers"] is not None:
-        checks.integer("workers", grid["workers"], 1, 1024)
-    if grid["scheduler"] is not None:
-        check_scheduler(grid["scheduler"])
+    checks.runner(grid["workers"], grid["scheduler"])
     return grid
 
 

@@ -19,6 +19,7 @@ import sys
 from runs.errors import UserError
 from runs.execution.outputs import write_json_atomic
 from runs.execution.progress import announce_compile
+from runs.execution.progress import bar as progress_bar
 from runs.execution.stopping import Interrupted, stop_workers, worker_init
 from runs.experiments.trial import TrialConfig, run_trial
 
@@ -113,12 +114,6 @@ def executor(workers: int | None = None, scheduler: str | None = None):
     pool.shutdown(wait=True)
 
 
-def _progress(total):
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit="trial", disable=not sys.stderr.isatty(), file=sys.stderr)
-
-
 def _line(summary) -> str:
     def pct(x):
         return "n/a" if x is None else f"{100 * x:.1f} %"
@@ -140,7 +135,7 @@ def run_trials(configs, out_dir, workers=None, scheduler=None, resume=False) -> 
             todo.append(config)
         else:
             results[config.key] = summary
-    with _progress(len(configs)) as bar:
+    with progress_bar(len(configs), "trial") as bar:
         bar.update(len(configs) - len(todo))  # duplicates count as done
         if todo:
             announce_compile()

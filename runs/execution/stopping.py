@@ -17,7 +17,7 @@ import sys
 import threading
 import time
 
-__all__ = ["Interrupted", "handle_signals", "stop_pool", "stop_workers", "worker_init"]
+__all__ = ["Interrupted", "handle_signals", "stop_workers", "worker_init"]
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _POLL_S = 0.5
@@ -114,13 +114,3 @@ def stop_workers(pool, timeout_s: float = 1.0) -> None:
                 process.kill()
                 process.join(0.5)
 
-
-def stop_pool(pool) -> None:
-    """Stop any executor now: a local pool's processes end, a Dask one's futures
-    are cancelled."""
-    import concurrent.futures as cf
-
-    if isinstance(pool, cf.ProcessPoolExecutor):
-        stop_workers(pool)
-    else:
-        pool.shutdown(wait=False)

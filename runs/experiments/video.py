@@ -16,7 +16,7 @@ import numpy as np
 import neural
 from runs.errors import UserError
 from runs.recording.plots import plot_potentials
-from runs.execution.progress import announce_compile
+from runs.execution.progress import announce_compile, bar
 
 __all__ = ["VideoSource", "open_video", "read_gray_video", "run_video", "write_gray_video",
            "write_neuron_csv"]
@@ -127,13 +127,6 @@ def _frame_rate(source: VideoSource, fps: float | None) -> tuple[float, str]:
     return 30.0, "default (the file gives none)"
 
 
-def _progress(total, path):
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit="frame", desc=pathlib.Path(path).name, file=sys.stderr,
-                disable=not sys.stderr.isatty())
-
-
 def run_video(path, out_dir, params: neural.VisionParams | None = None, native=False,
               fps: float | None = None) -> dict:
     """Run one vision system over a video, frame by frame; write neurons.csv,
@@ -145,7 +138,7 @@ def run_video(path, out_dir, params: neural.VisionParams | None = None, native=F
         params = dataclasses.replace(params, fps=rate)
         vision, outs = None, []
         announce_compile()
-        with _progress(source.announced, path) as bar:
+        with bar(source.announced, "frame", desc=pathlib.Path(path).name) as shown:
             for frame in source:
                 if vision is None:
                     vision = neural.VisionSystem(params, n_robots=1, height=frame.shape[0],
@@ -153,7 +146,7 @@ def run_video(path, out_dir, params: neural.VisionParams | None = None, native=F
                 o = vision.step(frame[None])
                 outs.append((o.potentials[0].copy(), o.spikes[0].copy(), int(o.pattern[0]),
                              bool(o.collision[0])))
-                bar.update(1)
+                shown.update(1)
         announced = source.announced
     if not outs:
         raise UserError(f"cannot read any frame from video {str(path)!r}")

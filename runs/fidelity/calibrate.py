@@ -19,7 +19,7 @@ from runs.fidelity import search_space
 from runs.fidelity.bank import BankSpec, render_bank
 from runs.fidelity.claims import (BASELINE_COURSES, claim_families, claim_names, evaluate, run_bank,
                          tracking_limit)
-from runs.execution.stopping import Interrupted, stop_pool
+from runs.execution.stopping import Interrupted
 
 __all__ = ["ROUND", "evaluate_candidates", "family_score", "score", "search"]
 
@@ -120,7 +120,7 @@ def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> lis
     except KeyboardInterrupt as stop:
         for job in locals().get("jobs", []):
             job.cancel()
-        stop_pool(pool)
+        # the executor that owns ``pool`` ends its workers as this passes through
         interrupted = Interrupted(getattr(stop, "signum", signal.SIGINT),
                                   f"interrupted after {len(records)} of {n_trials} candidates")
         interrupted.records = records
