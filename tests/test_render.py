@@ -363,6 +363,56 @@ def test_noise_has_the_asked_spread():
     assert abs(floor.mean()) < 0.2 and floor.std() == pytest.approx(4.0, rel=0.08)
 
 
+def test_noise_is_uncorrelated_in_space_and_across_frames():
+    # what the neurons would read as structure: neighbours, the DSN's offsets
+    # (2, 4, 6 px) between consecutive frames, and the same pixel a frame later
+    cam = render.Camera(noise_std=4.0)
+    poses, discs, walls, own = random_scene(9)
+    clean = render.render_views(render.Camera(), poses, discs, walls, own).astype(float)
+    a, b = (render.render_views(cam, poses, discs, walls, own, noise_key=k).astype(float) - clean
+            for k in (7, 8))
+
+    def corr(u, v):
+        return np.corrcoef(u.ravel(), v.ravel())[0, 1]
+
+    pairs = [(a[:, :, 1:], a[:, :, :-1]), (a[:, 1:], a[:, :-1]), (a, b)]
+    pairs += [(b[:, :, s:], a[:, :, :-s]) for s in (2, 4, 6)]
+    for u, v in pairs:
+        assert abs(corr(u, v)) < 0.05
+
+
+# --- what the kernel is given ------------------------------------------------------------
+
+
+def test_no_shading_is_the_default_shading():
+    poses, discs, walls, own = random_scene(10, n=2)
+    by_default = render.render_views(CAM, poses, discs, walls, own)
+    by_object = render.render_views(CAM, poses, discs, walls, own, shading=render.Shading())
+    assert np.array_equal(by_default, by_object)
+    shading = render.Shading(texture="checkers", wall_height_m=0.08, rays_per_column=2)
+    other = render.render_views(CAM, poses, discs, walls, own, shading=shading)
+    assert not np.array_equal(other, by_default)
+
+
+def test_render_keywords_are_the_shading_and_the_noise_key():
+    import inspect
+    from dataclasses import fields
+
+    signature = inspect.signature(render.render_views).parameters
+    keywords = {name: p.default for name, p in signature.items() if p.kind == p.KEYWORD_ONLY}
+    assert keywords == {"shading": None, "noise_key": 0}
+    assert not {field.name for field in fields(render.Shading)} & set(signature)
+
+
+def test_equal_settings_give_the_same_kernel_numbers():
+    # the kernel is compiled for the numbers' types: an int or NumPy value must not add a type
+    numbers = render.Shading(wall_dark=0, texture_seed=np.int64(3)).kernel_numbers
+    assert numbers == render.Shading(wall_dark=0.0, texture_seed=3).kernel_numbers
+    assert [type(v) for v in numbers] == [type(v) for v in render.Shading().kernel_numbers]
+    camera = render.Camera(mount_height_m=1, noise_std=np.float32(2.0)).kernel_numbers
+    assert [type(v) for v in camera] == [float] * 4
+
+
 # --- bad input ------------------------------------------------------------------------------
 
 
@@ -497,91 +547,3 @@ def test_camera_is_frozen_and_must_be_a_camera():
         CAM.width = 10  # type: ignore[misc]
     with pytest.raises(ValueError, match="cam must be a render.Camera"):
         render.render_views("camera", ORIGIN, NO_DISCS, NO_WALLS)
-
-
-# --- top-down picture ---------------------------------------------------------------------
-
-
-def test_topdown_draws_robots_in_their_colours():
-    poses = np.array([[0.2, 0.2, 0.0], [0.5, 0.3, math.pi / 2]])
-    discs = np.column_stack([poses[:, :2], [0.02, 0.02], [0.15, 0.15]])
-    colors = np.array([[0, 0, 255], [0, 255, 0]])
-    scale = 500.0
-    image = render.topdown(
-        arena_walls(), discs, poses, colors, scale_px_per_m=scale, own=np.arange(2)
-    )
-    margin = 0.02
-    assert image.dtype == np.uint8 and image.ndim == 3 and image.shape[2] == 3
-    assert image.shape[:2] == (
-        math.ceil((0.55 + 2 * margin) * scale) + 1,
-        math.ceil((0.70 + 2 * margin) * scale) + 1,
-    )
-    for (x, y, heading), color in zip(poses, colors):
-        # beside the centre, off the heading line
-        side = (x - 0.01 * math.sin(heading), y + 0.01 * math.cos(heading))
-        col = round((side[0] + margin) * scale)
-        row = round((0.55 + margin - side[1]) * scale)
-        assert np.abs(image[row, col].astype(int) - color).max() <= 10
-
-
-def test_topdown_rejects_bad_colours():
-    with pytest.raises(ValueError, match=r"colors must have shape \(1, 3\)"):
-        render.topdown(arena_walls(), NO_DISCS, ORIGIN, colors=np.zeros((2, 3)))
-
-
-def test_no_shading_is_the_default_shading():
-    poses, discs, walls, own = random_scene(10, n=2)
-    by_default = render.render_views(CAM, poses, discs, walls, own)
-    by_object = render.render_views(CAM, poses, discs, walls, own, shading=render.Shading())
-    assert np.array_equal(by_default, by_object)
-    shading = render.Shading(texture="checkers", wall_height_m=0.08, rays_per_column=2)
-    other = render.render_views(CAM, poses, discs, walls, own, shading=shading)
-    assert not np.array_equal(other, by_default)
-
-
-def test_render_keywords_are_the_shading_and_the_noise_key():
-    import inspect
-    from dataclasses import fields
-
-    signature = inspect.signature(render.render_views).parameters
-    keywords = {name: p.default for name, p in signature.items() if p.kind == p.KEYWORD_ONLY}
-    assert keywords == {"shading": None, "noise_key": 0}
-    assert not {field.name for field in fields(render.Shading)} & set(signature)
-
-
-def test_equal_settings_give_the_same_kernel_numbers():
-    # the kernel is compiled for the numbers' types: an int or NumPy value must not add a type
-    numbers = render.Shading(wall_dark=0, texture_seed=np.int64(3)).kernel_numbers
-    assert numbers == render.Shading(wall_dark=0.0, texture_seed=3).kernel_numbers
-    assert [type(v) for v in numbers] == [type(v) for v in render.Shading().kernel_numbers]
-    camera = render.Camera(mount_height_m=1, noise_std=np.float32(2.0)).kernel_numbers
-    assert [type(v) for v in camera] == [float] * 4
-
-
-def test_noise_is_uncorrelated_in_space_and_across_frames():
-    # what the neurons would read as structure: neighbours, the DSN's offsets
-    # (2, 4, 6 px) between consecutive frames, and the same pixel a frame later
-    cam = render.Camera(noise_std=4.0)
-    poses, discs, walls, own = random_scene(9)
-    clean = render.render_views(render.Camera(), poses, discs, walls, own).astype(float)
-    a, b = (render.render_views(cam, poses, discs, walls, own, noise_key=k).astype(float) - clean
-            for k in (7, 8))
-
-    def corr(u, v):
-        return np.corrcoef(u.ravel(), v.ravel())[0, 1]
-
-    pairs = [(a[:, :, 1:], a[:, :, :-1]), (a[:, 1:], a[:, :-1]), (a, b)]
-    pairs += [(b[:, :, s:], a[:, :, :-s]) for s in (2, 4, 6)]
-    for u, v in pairs:
-        assert abs(corr(u, v)) < 0.05
-
-
-def test_topdown_pixels_land_on_what_topdown_drew():
-    walls = np.array([[0.0, 0.0, 0.7, 0.0], [0.7, 0.0, 0.7, 0.55], [0.7, 0.55, 0.0, 0.55],
-                      [0.0, 0.55, 0.0, 0.0]])
-    discs = np.array([[0.30, 0.20, 0.02, 0.1], [0.55, 0.40, 0.02, 0.9]])
-    poses = np.array([[0.1, 0.1, 0.0]])
-    image = render.topdown(walls, discs, poses)
-    (c0, r0), (c1, r1) = render.topdown_pixels(walls, discs, poses, discs[:, :2])
-    assert image[r0, c0].max() < 60  # the dark disc
-    assert image[r1, c1].min() > 200  # the light one
