@@ -45,11 +45,13 @@ from .neighbours import nearest_in_view
 from .placement import arena_walls
 from .rules import CONTACT_VIEWS, RULE_SET_NAMES, EventRules, rule_set
 from .world import World
+from .worlds import Worlds
 
 __all__ = [
     "ArenaConfig",
     "ContactEpisode",
     "World",
+    "Worlds",
     "arena_walls",
     "eq13_wheels",
     "wheels_to_twist",

@@ -90,14 +90,34 @@ class Behaviour:
         if not (integer and n_robots >= 1):
             raise ValueError(f"n_robots must be an integer >= 1, got {n_robots!r}")
         n = self.n_robots = int(n_robots)
-        self._rng = np.random.default_rng(seed)
+        # one generator a trial, over robots [start, stop): see of_trials
+        self._rngs = [np.random.default_rng(seed)]
+        self._group_starts = np.array([0, n], dtype=np.int64)
         self._turn_rate = avoid_turn_rate_rad_s(p, cfg)
         self.coefficients = behaviour_coefficients(p, cfg)
-        self._turns = new_turn_state(self._rng.random((n, 2)))
+        self._turns = new_turn_state(self._rngs[0].random((n, 2)))
         self.state = np.zeros(n, dtype=np.int64)
         self.avoid_onset = np.zeros(n, dtype=bool)
         self.reflex_onset = np.zeros(n, dtype=bool)
         self._kernel = _machine_code(self.coefficients, self._turns, n)
+
+    @classmethod
+    def of_trials(cls, params, sizes, seeds, config=None):
+        """The controllers of several trials stepped as one: trial k's
+        ``sizes[k]`` robots follow trial k-1's, and draw from their own
+        ``default_rng(seeds[k])`` exactly as ``Behaviour(params, sizes[k],
+        seeds[k], config)`` would, so each trial runs the same with or
+        without the others."""
+        sizes, seeds = [int(s) for s in sizes], list(seeds)
+        if not sizes or len(sizes) != len(seeds) or min(sizes) < 1:
+            raise ValueError(f"sizes and seeds must be equally long and sizes >= 1, got "
+                             f"{sizes!r} and {seeds!r}")
+        self = cls(params, sum(sizes), seeds[0], config)
+        self._rngs = [np.random.default_rng(seed) for seed in seeds]
+        self._group_starts = np.cumsum([0, *sizes]).astype(np.int64)
+        self._turns.next_turn_draws[:] = np.concatenate(
+            [rng.random((size, 2)) for rng, size in zip(self._rngs, sizes)])
+        return self
 
     @property
     def turn_rate_rad_s(self):
@@ -123,11 +143,21 @@ class Behaviour:
         if started == _BAD_TURNING:
             raise ValueError(f"turning must be finite, got {turning!r}")
         if started:
-            robots = np.flatnonzero(out.avoid_onset | out.reflex_onset)
-            self._turns.next_turn_draws[robots] = self._rng.random((robots.size, 2))
+            self._redraw(np.flatnonzero(out.avoid_onset | out.reflex_onset))
         self.state, self.avoid_onset, self.reflex_onset = (out.state, out.avoid_onset,
                                                            out.reflex_onset)
         return out.wheels[0], out.wheels[1]
+
+    def _redraw(self, robots):
+        """New draws for the robots that started a turn, each trial's from its generator."""
+        draws = self._turns.next_turn_draws
+        if len(self._rngs) == 1:
+            draws[robots] = self._rngs[0].random((robots.size, 2))
+            return
+        groups = np.searchsorted(self._group_starts, robots, side="right") - 1
+        for group in np.unique(groups).tolist():
+            mine = robots[groups == group]
+            draws[mine] = self._rngs[group].random((mine.size, 2))
 
     def _checked(self, pattern, collision, turning, stuck):
         n = self.n_robots

@@ -42,15 +42,34 @@ def run_substeps(space, drive, substeps, every, dt):
     is re-aimed along the body's heading half an interval ahead, so a
     turning robot follows its arc to second order.
     """
-    set_w, set_v, get_a = (_lib.cpBodySetAngularVelocity, _lib.cpBodySetVelocity,
-                           _lib.cpBodyGetAngle)
+    set_w = _lib.cpBodySetAngularVelocity
     for _, control, _, omega in drive:
         set_w(control, omega)
+    if _pending(space):  # pymunk's own step does what is pending (the first frame)
+        _steer_and_step(drive, substeps, every, dt, lambda _, dt: space.step(dt), None)
+        return
+    space._locked = True  # as pymunk's step has it while Chipmunk runs the callbacks
+    try:
+        _steer_and_step(drive, substeps, every, dt, _lib.cpSpaceStep, space._space)
+    finally:
+        space._locked = False
+
+
+def _steer_and_step(drive, substeps, every, dt, step, handle):
+    set_v, get_a = _lib.cpBodySetVelocity, _lib.cpBodyGetAngle
     ahead = 0.5 * every * dt
-    cos, sin, space_step = math.cos, math.sin, space.step
+    cos, sin = math.cos, math.sin
     for k in range(substeps):
         if k % every == 0:
             for body, control, speed, omega in drive:
                 heading = get_a(body) + omega * ahead
                 set_v(control, (speed * cos(heading), speed * sin(heading)))
-        space_step(dt)
+        step(handle, dt)
+
+
+def _pending(space):
+    """Whether pymunk's Space.step has work of its own around Chipmunk's step:
+    bodies to check, shapes to add or remove, post-step callbacks. Without any,
+    that step is cpSpaceStep and some 2 us of Python, which the loop skips."""
+    return bool(space._bodies_to_check or space._add_later or space._remove_later
+                or space._post_step_callbacks)

@@ -44,12 +44,15 @@ class ArenaConfig:
     its horizontal ``field_of_view_deg``. The rest are our choices:
 
     - ``wheel_base_m`` 3.5 cm: the wheels sit just inside the 4 cm shell.
-    - ``substeps`` 10 physics steps per frame (300 Hz). Contacts are found
+    - ``substeps`` 8 physics steps per frame (240 Hz): the fewest that keep
+      the guarantees tests/test_arena_world.py checks. Contacts are found
       after the shapes overlap, so the first step of a contact can overlap
-      by one step's relative travel: at most 0.7 m/s / 300 Hz = 2.3 mm for
-      two robots closing head-on at top speed (1.2 mm into a wall).
-    - ``steer_every`` 5: the control bodies' velocities are re-aimed along
-      the robots' headings every 5 physics steps (60 Hz), the Python part
+      by one step's relative travel: at most 0.7 m/s / 240 Hz = 2.9 mm for
+      two robots closing head-on at top speed (measured 2.75 mm; 1.3 mm
+      into a wall), within the 3 mm we allow; 6 substeps reach 3.9 mm. The
+      contact episodes of the scripted scenes are those of 10 substeps.
+    - ``steer_every`` 4: the control bodies' velocities are re-aimed along
+      the robots' headings every 4 physics steps (60 Hz), the Python part
       of a step; each aims along the heading half an interval ahead, so a
       turning robot follows its arc to second order.
     - ``robot_mass_kg`` 50 g; the moment of inertia is a uniform disc's.
@@ -74,8 +77,8 @@ class ArenaConfig:
     wheel_base_m: float = 0.035
     max_speed_m_s: float = 0.35
     fps: float = 30.0
-    substeps: int = 10
-    steer_every: int = 5
+    substeps: int = 8
+    steer_every: int = 4
     field_of_view_deg: float = 70.0
     robot_mass_kg: float = 0.05
     traction_force_n: float = 2.0

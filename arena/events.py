@@ -213,6 +213,12 @@ class EventRecorder:
             raise ValueError(
                 f"world and ctrl must have {n} robots, got {world.n_robots} and {ctrl.n_robots}"
             )
+        return self.update_from(world, ctrl.avoid_onset, ctrl.reflex_onset)
+
+    def update_from(self, world, avoid_onset, reflex_onset):
+        """:meth:`update` from the controller's (n,) onset flags of this frame
+        (``Behaviour.avoid_onset`` and ``.reflex_onset``, or their rows of
+        a controller that steps several trials)."""
         frame = world.frame
         if self._frame is None:
             self._seen = sum(1 for e in world.contacts if e.start_frame < frame)
@@ -223,8 +229,8 @@ class EventRecorder:
             )
         self._frame = frame
         new = []
-        if (ctrl.avoid_onset | ctrl.reflex_onset).any():
-            self._avoidances(world, ctrl, max(frame - 1, 0), new)
+        if avoid_onset.any() or reflex_onset.any():
+            self._avoidances(world, avoid_onset, reflex_onset, max(frame - 1, 0), new)
         contacts = world.contacts
         if len(contacts) > self._seen:
             self._contacts(world, contacts[self._seen :], new)
@@ -233,11 +239,11 @@ class EventRecorder:
             self.events.extend(new)
         return new
 
-    def _avoidances(self, world, ctrl, frame, new):
-        for r in np.flatnonzero(ctrl.reflex_onset).tolist():
+    def _avoidances(self, world, avoid_onset, reflex_onset, frame, new):
+        for r in np.flatnonzero(reflex_onset).tolist():
             self._add(new, Event(frame, r, "reflex", REFLEX, -1),
                       {name: (REFLEX, -1) for name in self.alternatives})
-        onsets = np.flatnonzero(ctrl.avoid_onset).tolist()
+        onsets = np.flatnonzero(avoid_onset).tolist()
         if onsets:
             # decided on the frame before the step that just ran
             poses, vel = world.previous_poses(), world.previous_velocities()

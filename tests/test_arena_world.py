@@ -253,3 +253,69 @@ def test_set_wheels_drives_the_controls_with_the_compiled_twist():
         speed, omega = arena.wheels_to_twist(left[i], right[i], cfg.max_speed_m_s, cfg.wheel_base_m)
         assert control.angular_velocity == omega
         assert abs(control.velocity) == pytest.approx(abs(speed), rel=1e-12)
+
+
+# --- the substep count: the fewest that keep the guarantees (ArenaConfig.substeps) ---
+
+_SCRIPTED_SCENES = {
+    "head-on pair": [[0.20, 0.275, 0.0], [0.50, 0.275, math.pi]],
+    "into a wall square on": [[0.35, 0.20, -math.pi / 2]],
+    "into a wall at 30 degrees": [[0.35, 0.20, -math.pi / 6]],
+    "crossing pair": [[0.25, 0.15, math.pi / 4], [0.45, 0.15, 3 * math.pi / 4]],
+    "into a corner": [[0.60, 0.45, math.pi / 4]],
+}
+
+
+def _episodes(poses, speed, **physics):
+    cfg = arena.ArenaConfig(n_robots=len(poses), **physics)
+    world = arena.World(cfg, seed=0, poses=np.array(poses))
+    n = len(poses)
+    for _ in range(240):
+        world.set_wheels(np.full(n, speed), np.full(n, speed))
+        world.step()
+    return [tuple(e) for e in world.contacts]
+
+
+@pytest.mark.parametrize("speed", [0.10, 0.35])
+@pytest.mark.parametrize("scene", sorted(_SCRIPTED_SCENES))
+def test_the_default_substeps_give_the_contact_episodes_of_ten(scene, speed):
+    poses = _SCRIPTED_SCENES[scene]
+    reference = _episodes(poses, speed, substeps=10, steer_every=5)
+    assert reference  # every scene ends in a contact
+    assert _episodes(poses, speed) == reference
+
+
+def test_head_on_at_top_speed_overlaps_less_than_3_mm_and_never_passes_through():
+    """The worst case of one substep's travel: two robots closing at 2 x 35 cm/s."""
+    cfg = arena.ArenaConfig(n_robots=2)
+    top = cfg.max_speed_m_s
+    worst = 0.0
+    for gap in np.linspace(0.10, 0.11, 12):  # every phase of the substep grid
+        world = _world([[0.35 - gap / 2 - R, 0.275, 0.0], [0.35 + gap / 2 + R, 0.275, math.pi]])
+        for _ in range(25):
+            world.set_wheels(np.full(2, top), np.full(2, top))
+            world.step()
+            p = world.poses()
+            assert p[0, 0] < p[1, 0]  # never through each other
+            worst = max(worst, 2 * R - math.hypot(*(p[0, :2] - p[1, :2])))
+    assert 1e-3 < worst < 3e-3, f"robots overlapped by {worst * 1e3:.2f} mm"
+
+
+def test_stepping_chipmunk_directly_is_pymunks_space_step_bit_for_bit(monkeypatch):
+    """arena.chipmunk skips pymunk's Space.step wrapper when it has nothing to do."""
+    import arena.chipmunk as chipmunk
+
+    def run(world):
+        rng = np.random.default_rng(4)
+        out = []
+        for _ in range(300):
+            world.set_wheels(rng.uniform(-0.35, 0.35, 7), rng.uniform(-0.35, 0.35, 7))
+            world.step()
+            out.append(world.poses())
+        return np.array(out), [tuple(e) for e in world.contacts]
+
+    direct = run(arena.World(arena.ArenaConfig(n_robots=7), seed=2))
+    monkeypatch.setattr(chipmunk, "_pending", lambda space: True)
+    wrapped = run(arena.World(arena.ArenaConfig(n_robots=7), seed=2))
+    np.testing.assert_array_equal(direct[0], wrapped[0])
+    assert direct[1] == wrapped[1] and direct[1]

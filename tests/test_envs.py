@@ -48,15 +48,18 @@ def test_the_papers_controller_drives_every_robot_and_contacts_cost_reward():
                            render_mode="rgb_array")
     obs, _ = env.reset(seed=1)
     controller = PaperController(env.config, env.possible_agents)
-    start = env.trial.world.poses().copy()
-    total, contacts = 0.0, 0
+    last = env.trial.world.poses()
+    total, contacts, driven = 0.0, 0, np.zeros(4)
     while env.agents:
         obs, rewards, _, _, infos = env.step(controller(obs))
         total += sum(rewards.values())
         contacts += sum(1 for i in infos.values() for e in i["events"] if e[2] == "contact")
+        now = env.trial.world.poses()
+        driven += np.linalg.norm(now[:, :2] - last[:, :2], axis=1)
+        last = now
     assert total == -contacts
-    moved = np.linalg.norm(env.trial.world.poses()[:, :2] - start[:, :2], axis=1)
-    assert (moved > 0.05).all()  # 12 s at 10 cm/s: everyone went somewhere
+    # 12 s at 10 cm/s is 1.2 m: everyone drove most of it (less the avoidance turns)
+    assert (driven > 0.5).all(), driven
     frame = env.render()
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
 

@@ -60,22 +60,25 @@ class OnsetLog:
         first = max(frame - count, 0, self.frames - self.depth)
         return [f % self.depth for f in range(first, frame)]
 
-    def describe(self, robot: int, frame: int, world) -> dict:
-        """The columns of EXPLAIN_COLUMNS for an onset of ``robot`` decided on ``frame``."""
+    def describe(self, robot: int, frame: int, world, slot: int | None = None) -> dict:
+        """The columns of EXPLAIN_COLUMNS for an onset of ``robot`` (of ``world``)
+        decided on ``frame``; ``slot``: the robot's column in this log when the
+        log holds the robots of several trials (default ``robot``)."""
+        column = robot if slot is None else slot
         window = self._rows(frame + 1, self.window)
-        row = {f"window_{name}": int(self.spikes[window, robot, j].sum())
+        row = {f"window_{name}": int(self.spikes[window, column, j].sum())
                for j, name in enumerate(neural.NEURONS)}
         for k in range(1, PREVIOUS_WINDOWS + 1):
             back = frame - k * self.window
             known = back >= max(0, self.frames - self.depth)
-            row[f"pattern_prev{k}"] = (arena.PATTERN_NAMES[self.pattern[back % self.depth, robot]]
+            row[f"pattern_prev{k}"] = (arena.PATTERN_NAMES[self.pattern[back % self.depth, column]]
                                        if known else "")
         before = self._rows(frame, self.depth - 1)
-        states = self.state[before, robot]
+        states = self.state[before, column]
         free = states != arena.AVOIDING
         row["tracking_frames_1s"] = int((states == arena.TRACKING).sum())
         row["avoiding_frames_1s"] = int((~free).sum())
-        turns = np.abs(self.yaw[before, robot][free])
+        turns = np.abs(self.yaw[before, column][free])
         row["max_turn_rate_1s"] = round(float(turns.max()), 4) if turns.size else 0.0
         near = arena.nearest_in_view(robot, world.previous_poses(), world.previous_velocities(),
                                      world.config)

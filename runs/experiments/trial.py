@@ -21,7 +21,7 @@ from runs.experiments.pipeline import Eye, Sight
 from runs.experiments.trial_config import TrialConfig
 
 # TrialConfig lives in trial_config; named here because a trial is run from one
-__all__ = ["Trial", "TrialConfig", "TrialResult", "run_trial"]
+__all__ = ["Trial", "TrialConfig", "TrialResult", "new_recorder", "result_of", "run_trial"]
 
 
 @dataclass
@@ -81,18 +81,11 @@ class Trial:
         n = c.robots
         self.arena_config = c.arena_config()
         self.world = arena.World(self.arena_config, seed=c.seed)
-        behaviour = arena.BehaviourParams(speed_cm_s=c.speed_cm_s, gain_w=c.steer_gain,
-                                          tracking=c.tracking,
-                                          turn_limit_rad_s=c.turn_limit_rad_s)
-        self.ctrl = arena.Behaviour(behaviour, n, seed=c.seed + 1, config=self.arena_config)
-        names = arena.RULE_SET_NAMES
-        self.recorder = arena.EventRecorder(
-            self.arena_config, arena.rule_set(names[0]),
-            alternatives={name: arena.rule_set(name) for name in names[1:]})
+        self.ctrl = arena.Behaviour(c.behaviour_params(), n, seed=c.behaviour_seed,
+                                    config=self.arena_config)
+        self.recorder = new_recorder(self.arena_config)
         self.camera = c.camera()
-        shading = render.Shading(texture=c.texture, texture_period_m=c.texture_period_m,
-                                 texture_seed=c.seed, wall_dark=c.wall_dark,
-                                 wall_light=c.wall_light)
+        shading = c.shading()
         self.sight = Sight(Eye(self.camera, self.world.walls, shading), c.vision_params(), n)
         self.vision = self.sight.vision
         self.walls = self.sight.eye.walls
@@ -116,7 +109,7 @@ class Trial:
         discs = self._bodies.copy()  # this frame's own: an observer may keep the last one
         discs[:, :2] = poses[:, :2]
         self.discs = discs
-        key = (self.config.seed << 32) | self.frame
+        key = self.config.noise_key(self.frame)
         self.views = self.sight.look_shared(poses, self.discs, self.own, key)
         return self.views
 
@@ -197,17 +190,30 @@ def run_trial(config: TrialConfig, records: bool = False, observer=None,
         if observer is not None:
             observer(trial)
     wall = time.perf_counter() - t0
+    return result_of(config, wall, trial.recorder, trial.explanations, rec)
+
+
+def new_recorder(arena_config: arena.ArenaConfig) -> arena.EventRecorder:
+    """A trial's event recorder: the first rule set decides, the others label again."""
+    names = arena.RULE_SET_NAMES
+    return arena.EventRecorder(arena_config, arena.rule_set(names[0]),
+                               alternatives={name: arena.rule_set(name) for name in names[1:]})
+
+
+def result_of(config: TrialConfig, wall_seconds: float, recorder: arena.EventRecorder,
+              explanations: list, records: dict | None = None) -> TrialResult:
+    """A finished trial's result from its recorder (alone or in a batch alike)."""
     return TrialResult(
         config=config,
-        frames=frames,
-        wall_seconds=wall,
-        counts=trial.recorder.counts(),
-        counts_per_robot=trial.recorder.counts_per_robot(),
-        events=[tuple(e) for e in trial.recorder.events],
-        records=rec,
-        counts_by_rules={arena.RULE_SET_NAMES[0]: trial.recorder.counts(),
-                         **{name: trial.recorder.counts(name) for name in trial.recorder.causes}},
+        frames=config.frames,
+        wall_seconds=wall_seconds,
+        counts=recorder.counts(),
+        counts_per_robot=recorder.counts_per_robot(),
+        events=[tuple(e) for e in recorder.events],
+        records=records,
+        counts_by_rules={arena.RULE_SET_NAMES[0]: recorder.counts(),
+                         **{name: recorder.counts(name) for name in recorder.causes}},
         causes_by_rules={name: [cause for cause, _ in causes]
-                         for name, causes in trial.recorder.causes.items()},
-        explanations=trial.explanations,
+                         for name, causes in recorder.causes.items()},
+        explanations=explanations,
     )

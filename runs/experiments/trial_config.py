@@ -115,6 +115,26 @@ class TrialConfig:
         return arena.ArenaConfig(n_robots=self.robots, fps=self.fps,
                                  field_of_view_deg=self.field_of_view_deg)
 
+    def shading(self) -> render.Shading:
+        """How the arena looks; the random texture is seeded by the trial's seed."""
+        return render.Shading(texture=self.texture, texture_period_m=self.texture_period_m,
+                              texture_seed=self.seed, wall_dark=self.wall_dark,
+                              wall_light=self.wall_light)
+
+    def noise_key(self, frame: int) -> int:
+        """The key of the sensor noise of ``frame``: distinct for every seed and frame."""
+        return (self.seed << 32) | frame
+
+    def behaviour_params(self) -> arena.BehaviourParams:
+        return arena.BehaviourParams(speed_cm_s=self.speed_cm_s, gain_w=self.steer_gain,
+                                     tracking=self.tracking,
+                                     turn_limit_rad_s=self.turn_limit_rad_s)
+
+    @property
+    def behaviour_seed(self) -> int:
+        """The behaviours' generator seed: not the world's, whose draws place the robots."""
+        return self.seed + 1
+
     def vision_params(self) -> neural.VisionParams:
         base = neural.VisionParams(model=self.model, fps=self.fps)
         return neural.with_overrides(base, dict(self.vision))
