@@ -15,7 +15,6 @@ import numpy as np
 
 import arena
 import neural
-import render
 from runs.experiments.onsets import OnsetLog
 from runs.experiments.pipeline import Eye, Sight
 from runs.experiments.trial_config import TrialConfig
