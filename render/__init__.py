@@ -7,13 +7,15 @@ which reads a Camera and a Shading as NamedTuples of numbers (kernel_args.py)
 and is built from rays.py (the camera frame), walls.py and discs.py (what a
 ray meets), spans.py (painting a ray's spans), pixels.py (a view's pixels),
 fixed_point.py (exact edges and gray levels), texture.py and noise.py.
+render_scenes renders many independent scenes (a batch of trials stepped in
+lockstep) in one kernel call, each view the bits render_views gives of its scene.
 """
 
 from render.camera import Camera
-from render.views import render_views
+from render.views import render_scenes, render_views
 from render.shading import ROBOT_GRAY, ROBOT_HEIGHT_M, Shading
 from render.texture import TEXTURES
 from render.topdown import topdown, topdown_pixels
 
-__all__ = ["Camera", "Shading", "TEXTURES", "render_views", "topdown", "topdown_pixels",
-           "ROBOT_GRAY", "ROBOT_HEIGHT_M"]
+__all__ = ["Camera", "Shading", "TEXTURES", "render_scenes", "render_views", "topdown",
+           "topdown_pixels", "ROBOT_GRAY", "ROBOT_HEIGHT_M"]

@@ -30,15 +30,17 @@ DISC_FRAME_COLUMNS = 6
 
 
 @njit(cache=True)
-def discs_in_view(discs, own_index, lens, tan_half_fov, camera, robot_height_m, frame):
-    """Fill frame (above) with the discs but ``own_index`` that may be in view; returns
-    their count."""
+def discs_in_view(
+    discs, first, stop, own_index, lens, tan_half_fov, camera, robot_height_m, frame
+):
+    """Fill frame (above) with the discs[first:stop] but ``own_index`` (a row of discs) that
+    may be in view; returns their count."""
     # a disc is wholly beyond an edge |left| = forward tan(fov / 2) of the view wedge when
     # its centre is a radius past it: |left| - tan forward >= radius sqrt(1 + tan^2)
     reach_per_radius = math.sqrt(1.0 + tan_half_fov * tan_half_fov)
     has_height = discs.shape[1] == 5
     count = 0
-    for disc in range(discs.shape[0]):
+    for disc in range(first, stop):
         if disc == own_index:
             continue
         forward, left = to_camera_frame(lens, discs[disc, 0], discs[disc, 1])
@@ -64,25 +66,32 @@ def discs_in_view(discs, own_index, lens, tan_half_fov, camera, robot_height_m, 
 @njit(cache=True, inline="always")
 def nearest_disc(frame, candidates, first, stop, slope, beyond):
     """Nearness (1 / depth) and frame row of the nearest disc of candidates[first:stop] on
-    ray (1, slope) nearer than nearness ``beyond``; (beyond, -1) if none.
+    ray (1, slope) nearer than nearness ``beyond``; (beyond, -1) if none; of equally near
+    discs, the lowest row, whatever the candidates' order.
 
     |t (1, slope) - centre| = radius has roots t = (B -+ sqrt(B^2 - (1 + slope^2) tangent_sq))
     / (1 + slope^2), B = forward + left slope; the near one is tangent_sq / (B + sqrt(...)), so
-    1 / t = (B + sqrt(...)) / tangent_sq <= 2 B / tangent_sq.
+    1 / t = (B + sqrt(...)) / tangent_sq <= 2 B / tangent_sq, in floating point too (the
+    rounded root is at most B). The candidates come nearest first (nearest_first), so that
+    this bound soon skips the discs behind the first one hit.
     """
     ray_length_sq = 1.0 + slope * slope
     best_near = beyond
     best = -1
     for slot in range(first, stop):
         disc = candidates[slot]
-        centre_along = frame[disc, _FORWARD] + frame[disc, _LEFT] * slope  # B above
-        if centre_along <= 0.0 or 2.0 * centre_along * frame[disc, _INV_TANGENT_SQ] <= best_near:
+        row = np.uint64(disc)  # unsigned: no negative-index wraparound (3 % of a view)
+        centre_along = frame[row, _FORWARD] + frame[row, _LEFT] * slope  # B above
+        if centre_along <= 0.0:
             continue
-        discriminant = centre_along * centre_along - ray_length_sq * frame[disc, _TANGENT_SQ]
+        bound = 2.0 * centre_along * frame[row, _INV_TANGENT_SQ]
+        if bound < best_near or (bound == best_near and (best < 0 or disc > best)):
+            continue
+        discriminant = centre_along * centre_along - ray_length_sq * frame[row, _TANGENT_SQ]
         if discriminant < 0.0:
             continue
-        near = (centre_along + math.sqrt(discriminant)) * frame[disc, _INV_TANGENT_SQ]
-        if near > best_near:
+        near = (centre_along + math.sqrt(discriminant)) * frame[row, _INV_TANGENT_SQ]
+        if near > best_near or (near == best_near and best >= 0 and disc < best):
             best_near = near
             best = disc
     return best_near, best
@@ -114,8 +123,21 @@ def disc_column_ranges(frame, count, centre_x, focal_px, width, columns):
 
 
 @njit(cache=True)
-def bucket_by_column(columns, count, start, items):
-    """Counting sort of the discs into the columns they may cover, in disc order within a
+def nearest_first(frame, count, order):
+    """order[:count]: the frame rows by tangent length, nearest first (insertion sort: a
+    view holds a few dozen discs at most)."""
+    for k in range(count):
+        key = frame[k, _TANGENT_SQ]
+        slot = k
+        while slot > 0 and frame[order[slot - 1], _TANGENT_SQ] > key:
+            order[slot] = order[slot - 1]
+            slot -= 1
+        order[slot] = k
+
+
+@njit(cache=True)
+def bucket_by_column(columns, count, order, start, items):
+    """Counting sort of the discs into the columns they may cover, in ``order`` within a
     column: column c's discs are items[start[c] : start[c + 1]]."""
     width = start.shape[0] - 1
     start[:] = 0
@@ -125,7 +147,8 @@ def bucket_by_column(columns, count, start, items):
     for col in range(width):
         start[col + 1] += start[col]
     cursor = start[:-1].copy()
-    for disc in range(count):
+    for k in range(count):
+        disc = order[k]
         for col in range(columns[disc, 0], columns[disc, 1] + 1):
             items[cursor[col]] = disc
             cursor[col] += 1

@@ -3,7 +3,9 @@
 numba takes a NamedTuple of plain numbers as one typed argument. Each is built
 once per Camera or Shading (their cached ``kernel_numbers``), with every field
 converted to one type, so that a camera given ``mount_height_m=1`` or a seed
-given as a NumPy int compiles no second kernel.
+given as a NumPy int compiles no second kernel. The kernel is handed them as
+plain tuples and rebuilds them: numba types a NamedTuple argument in Python
+(about 1 us a call each), a plain tuple of numbers from a fast fingerprint.
 """
 
 from typing import NamedTuple

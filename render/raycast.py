@@ -1,4 +1,5 @@
-"""The 1-D extruded raycaster: every observer's view of one frame in one numba call.
+"""The 1-D extruded raycaster: every observer's view of one frame, of one or many
+independent scenes, in one numba call.
 
 Each image column casts ``rays`` rays through evenly spaced points of the
 column's footprint on the image plane (tan-spaced in angle, as a pinhole
@@ -29,8 +30,11 @@ from render.discs import (
     disc_column_ranges,
     discs_in_view,
     nearest_disc,
+    nearest_first,
 )
 from render.fixed_point import Rows, edge, level, rise_per_near, span_edge
+from render.hashing import _splitmix
+from render.kernel_args import CameraNumbers, ShadingNumbers
 from render.pixels import write_view
 from render.rays import lens_pose, ray_slopes
 from render.spans import Backdrop, backdrop_column, paint, paint_visible
@@ -46,23 +50,35 @@ __all__ = ["render_kernel"]
 
 
 @njit(cache=True, error_model="numpy")
-def render_kernel(poses, discs, walls, own, camera, shading, noise_key, noise_table, out):
-    """Fill out (n, height, width) uint8 with each pose's view (inputs checked by render_views).
+def render_kernel(
+    poses, discs, walls, own, view_starts, disc_starts, camera_numbers, shading_numbers,
+    noise_keys, texture_seeds, noise_table, out,
+):  # fmt: skip
+    """Fill out (n, height, width) uint8 with each pose's view (inputs checked by render.views).
 
-    camera: render.kernel_args.CameraNumbers; shading: ...ShadingNumbers; noise_key: uint64;
-    noise_table: the camera's (render.noise).
+    Scene s: observers view_starts[s]:view_starts[s + 1], discs disc_starts[s]:disc_starts[s + 1]
+    (own[view] indexes the latter), noise key noise_keys[s], texture seed texture_seeds[s] (both
+    uint64); the walls are every scene's. camera_numbers, shading_numbers: the fields of a
+    render.kernel_args.CameraNumbers and ShadingNumbers (its texture_seed unread) as plain
+    tuples; noise_table: the camera's (render.noise).
     """
+    camera = CameraNumbers(*camera_numbers)
+    shading = ShadingNumbers(*shading_numbers)
     n_views, height, width = out.shape
     rays = shading.rays
     centre_x = 0.5 * width
     rows = Rows(0.5 * height, height, shading.coverage)
     slopes = ray_slopes(width, rays, centre_x, camera.focal_px)
     tan_half_fov = centre_x / camera.focal_px
-    disc_frame = np.empty((discs.shape[0], DISC_FRAME_COLUMNS))
-    disc_columns = np.empty((discs.shape[0], 2), dtype=np.int64)
+    most_discs = 0
+    for scene in range(view_starts.shape[0] - 1):
+        most_discs = max(most_discs, disc_starts[scene + 1] - disc_starts[scene])
+    disc_frame = np.empty((most_discs, DISC_FRAME_COLUMNS))
+    disc_columns = np.empty((most_discs, 2), dtype=np.int64)
     # in-view discs that may cover column c: column_discs[column_start[c] : column_start[c + 1]]
     column_start = np.zeros(width + 1, dtype=np.int64)
-    column_discs = np.empty(discs.shape[0] * width, dtype=np.int64)
+    column_discs = np.empty(most_discs * width, dtype=np.int64)
+    disc_order = np.empty(most_discs, dtype=np.int64)
     wall_frame = np.empty((walls.shape[0], WALL_FRAME_COLUMNS))
     wall_index = np.empty(walls.shape[0], dtype=np.int64)
     # diff[r, c]: what walls and discs add to pixel (r, c) minus what they add to pixel (r - 1, c)
@@ -75,16 +91,26 @@ def render_kernel(poses, discs, walls, own, camera, shading, noise_key, noise_ta
     wall_levels = (level(shading.wall_dark), level(shading.wall_light))
     floor_rise = rise_per_near(camera, 0.0)
     wall_top_rise = rise_per_near(camera, shading.wall_height_m)
+    scene = -1
+    scene_stop = 0
     for view in range(n_views):
+        while view >= scene_stop:  # skips scenes without observers
+            scene += 1
+            scene_stop = view_starts[scene + 1]
+        first_disc = disc_starts[scene]
+        own_disc = own[view] + first_disc if own[view] >= 0 else -1
         lens = lens_pose(poses, view, camera.forward_offset_m)
         disc_count = discs_in_view(
-            discs, own[view], lens, tan_half_fov, camera, shading.robot_height_m, disc_frame
-        )
+            discs, first_disc, disc_starts[scene + 1], own_disc, lens, tan_half_fov, camera,
+            shading.robot_height_m, disc_frame,
+        )  # fmt: skip
         disc_column_ranges(disc_frame, disc_count, centre_x, camera.focal_px, width, disc_columns)
-        bucket_by_column(disc_columns, disc_count, column_start, column_discs)
+        nearest_first(disc_frame, disc_count, disc_order)
+        bucket_by_column(disc_columns, disc_count, disc_order, column_start, column_discs)
         wall_count = walls_in_view(
             walls, lens, tan_half_fov, 1.0 / shading.cell_m, wall_frame, wall_index
         )
+        texture_seed = texture_seeds[scene]
         # the per-ray work stays in this body (helpers inlined): numba reference-counts arrays
         # handed to non-trivial helpers, which costs more than the work itself at this rate
         for col in range(width):
@@ -114,14 +140,19 @@ def render_kernel(poses, discs, walls, own, camera, shading, noise_key, noise_ta
                 cell_along = wall_cell_on_ray(wall_frame, wall_hit, slope)
                 _paint_wall(
                     diff, col, span, hidden, wall_near, wall_index[wall_hit], cell_along, camera,
-                    shading, wall_levels, rows, backdrop,
+                    shading, texture_seed, wall_levels, rows, backdrop,
                 )  # fmt: skip
-        write_view(out, view, diff, backdrop_rows, rays, camera.noise_std, noise_key, noise_table)
+        # an observer's noise is keyed by its index within its scene, as if rendered alone
+        view_key = _splitmix(
+            _splitmix(noise_keys[scene]) ^ np.uint64(view - view_starts[scene])
+        )
+        write_view(out, view, diff, backdrop_rows, rays, camera.noise_std, view_key, noise_table)
 
 
 @njit(cache=True, inline="always")
 def _paint_wall(
-    diff, col, span, hidden, near, wall, cell_along, camera, shading, wall_levels, rows, backdrop
+    diff, col, span, hidden, near, wall, cell_along, camera, shading, texture_seed, wall_levels,
+    rows, backdrop,
 ):
     """Paint one ray's wall span (top, bottom) in its texture, but for the hidden rows
     (hide_lo, hide_hi).
@@ -135,7 +166,7 @@ def _paint_wall(
     if kind != CHECKERS:
         if kind == RANDOM:
             gray = random_gray(
-                shading.texture_seed, wall, cell_along, shading.wall_dark, shading.wall_light
+                texture_seed, wall, cell_along, shading.wall_dark, shading.wall_light
             )
             wall_level = level(gray)
         else:

@@ -73,8 +73,9 @@ def paint(diff, col, lo, hi, level, backdrop):
 @njit(cache=True, inline="always")
 def add_step(diff, col, at, jump):
     """A step of jump at edge unit at: rows below gain jump, the row holding it a part."""
-    row = at >> EDGE_SHIFT  # at >= 0
+    # at >= 0: an unsigned row spares numba's negative-index wraparound (7 % of a view)
+    row = np.uint64(at) >> np.uint64(EDGE_SHIFT)
     part = at & (EDGE_UNITS - 1)  # of that row, above the edge
     diff[row, col] += jump * (EDGE_UNITS - part)
     if part:
-        diff[row + 1, col] += jump * part
+        diff[row + np.uint64(1), col] += jump * part

@@ -1,16 +1,18 @@
-"""``render_views``: checks the scene, then runs the raycaster."""
+"""``render_views`` (one scene) and ``render_scenes`` (a batch of independent scenes):
+check the input, then run the raycaster."""
 
 import functools
 
 import numpy as np
 
 from render.camera import Camera
-from render.hashing import as_key
 from render.raycast import render_kernel
-from render.scene import check_scene
+from render.scene import check_keys, check_scenes
 from render.shading import Shading
 
-__all__ = ["render_views"]
+__all__ = ["render_scenes", "render_views"]
+
+_KEY_MASK = (1 << 64) - 1
 
 
 def render_views(
@@ -40,21 +42,84 @@ def render_views(
         fixed noise table (render.noise).
     Column 0 is the left edge of the view, row 0 the top.
     """
+    shading = _check_render(cam, shading)
+    if isinstance(noise_key, bool) or not isinstance(noise_key, (int, np.integer)):
+        raise ValueError(f"noise_key must be an int, got {noise_key!r}")
+    poses, discs, walls, own, view_starts, disc_starts = check_scenes(poses, discs, walls, own)
+    noise_keys = np.array((int(noise_key) & _KEY_MASK,), dtype=np.uint64)  # as_key's bits
+    texture_seeds = _seeds(shading.kernel_numbers.texture_seed)
+    return _render(cam, shading, poses, discs, walls, own, view_starts, disc_starts, noise_keys,
+                   texture_seeds)  # fmt: skip
+
+
+def render_scenes(
+    cam: Camera,
+    poses,
+    discs,
+    walls,
+    own,
+    view_starts,
+    disc_starts,
+    *,
+    shading: Shading | None = None,
+    noise_keys,
+    texture_seeds=None,
+) -> np.ndarray:
+    """Render every observer of K independent scenes in one call; returns
+    (n, cam.height, cam.width) uint8.
+
+    Scene s is observers poses[view_starts[s] : view_starts[s + 1]] among discs
+    discs[disc_starts[s] : disc_starts[s + 1]]: an observer sees only its own scene's discs.
+    view_starts, disc_starts: (K + 1,) ints, from 0 up (non-decreasing) to n and to m.
+    own: (n,) index of each observer's own body among its scene's discs (0 is the scene's
+        first disc), or -1; None excludes nothing.
+    walls: (k, 4), every scene's. shading: every scene's but for its texture seed.
+    noise_keys: (K,) ints, scene s's noise key. texture_seeds: (K,) ints, scene s's seed of
+        the "random" texture; None is shading.texture_seed for every scene.
+    View j of scene s is, bit for bit, render_views(cam, poses[a:b], discs[c:d], walls,
+    own[a:b], shading=dataclasses.replace(shading, texture_seed=texture_seeds[s]),
+    noise_key=noise_keys[s])[j - a], (a, b) and (c, d) scene s's observer and disc ranges:
+    noise is keyed by (scene's key, observer index within its scene, pixel).
+    """
+    shading = _check_render(cam, shading)
+    poses, discs, walls, own, view_starts, disc_starts = check_scenes(
+        poses, discs, walls, own, view_starts, disc_starts
+    )
+    scenes = view_starts.shape[0] - 1
+    noise_keys = check_keys("noise_keys", noise_keys, scenes)
+    if texture_seeds is None:
+        texture_seeds = np.full(scenes, shading.kernel_numbers.texture_seed, dtype=np.uint64)
+    else:
+        texture_seeds = check_keys("texture_seeds", texture_seeds, scenes)
+    return _render(cam, shading, poses, discs, walls, own, view_starts, disc_starts, noise_keys,
+                   texture_seeds)  # fmt: skip
+
+
+def _check_render(cam, shading) -> Shading:
     if not isinstance(cam, Camera):
         raise ValueError(f"cam must be a render.Camera, got {type(cam).__name__}")
     if shading is None:
-        shading = _default_shading()
-    elif not isinstance(shading, Shading):
+        return _default_shading()
+    if not isinstance(shading, Shading):
         raise ValueError(f"shading must be a render.Shading, got {type(shading).__name__}")
-    if isinstance(noise_key, bool) or not isinstance(noise_key, (int, np.integer)):
-        raise ValueError(f"noise_key must be an int, got {noise_key!r}")
-    poses, discs, walls, own = check_scene(poses, discs, walls, own)
+    return shading
+
+
+def _render(cam, shading, poses, discs, walls, own, view_starts, disc_starts, noise_keys,
+            texture_seeds):  # fmt: skip
     out = np.empty((poses.shape[0], cam.height, cam.width), dtype=np.uint8)
+    # the numbers as plain tuples, cheaper to dispatch on (render.kernel_args)
     render_kernel(
-        poses, discs, walls, own, cam.kernel_numbers, shading.kernel_numbers, as_key(noise_key),
-        cam.noise_table, out,
+        poses, discs, walls, own, view_starts, disc_starts, tuple(cam.kernel_numbers),
+        tuple(shading.kernel_numbers), noise_keys, texture_seeds, cam.noise_table, out,
     )  # fmt: skip
     return out
+
+
+@functools.lru_cache(maxsize=64)
+def _seeds(seed):
+    """(seed,) as an array, kept: the kernel only reads it."""
+    return np.array((seed,), dtype=np.uint64)
 
 
 @functools.cache

@@ -155,6 +155,14 @@ def test_nearer_robot_hides_a_farther_one():
     assert not np.array_equal(view(far), view())
 
 
+def test_of_two_coincident_robots_the_first_is_drawn():
+    # the kernel tries each ray's discs nearest first: a tie goes to the lower index all the same
+    first, second = disc_ahead(0.2, 0.02, gray=0.1), disc_ahead(0.2, 0.02, gray=0.9)
+    assert np.array_equal(view(np.vstack([first, second])), view(first))
+    assert np.array_equal(view(np.vstack([second, first])), view(second))
+    assert not np.array_equal(view(first), view(second))
+
+
 def test_robot_lower_than_the_wall_shows_the_wall_above_it():
     walls = wall_across(0.3)
     image = view(disc_ahead(0.15, 0.02), walls, shading=PLAIN_WALL)
@@ -326,6 +334,15 @@ def test_kernel_matches_the_reference_with_noise_and_another_camera():
     fast = render.render_views(cam, poses, discs, walls, own, noise_key=123)
     slow = reference_views(cam, poses, discs, walls, own, noise_key=123)
     assert np.array_equal(fast, slow)
+
+
+def test_crowded_scene_matches_the_reference():
+    # robots behind robots: each ray's discs are tried nearest first, the result must not move
+    cam = render.Camera(width=32, height=24)
+    poses, discs, walls, own = random_scene(11, n=3, m=40)
+    discs[:, 2] = np.linspace(0.015, 0.05, len(discs))
+    fast = render.render_views(cam, poses, discs, walls, own)
+    assert np.array_equal(fast, reference_views(cam, poses, discs, walls, own))
 
 
 def test_same_input_same_bits():
