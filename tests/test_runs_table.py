@@ -110,3 +110,30 @@ def test_first_seed_and_rule_sets(tmp_path):
         primary = next(csv.DictReader(handle))
     assert {k: v for k, v in every[0].items() if k != "rules"} == primary
     assert "under the rule set 'video'" in (tmp_path / "table.md").read_text()
+
+
+def test_batches_share_a_render_call_hold_every_trial_once_and_balance_the_workers():
+    from runs.execution.parallel import plan_batches
+
+    configs = table_configs(60.0, 5)  # 60 trials, 4 and 7 robots
+    odd = TrialConfig(minutes=30.0, seed=3)  # another frame count: a batch of its own
+    batches = plan_batches([*configs, odd], workers=2, largest=8)
+    assert sorted(c.key for b in batches for c in b) == sorted(c.key for c in [*configs, odd])
+    assert all(1 <= len(b) <= 8 for b in batches)
+    assert [odd] in batches
+    table = [b for b in batches if b != [odd]]
+    assert len(table) % 2 == 0 and len(table) >= 8  # 60 / 8 -> 8, at least two a worker
+    loads = [sum(c.robots for c in b) for b in table]
+    assert max(loads) - min(loads) <= 7  # within one 7-robot trial
+    few = plan_batches(configs[:3], workers=2)
+    assert sorted(len(b) for b in few) == [1, 1, 1]  # fewer trials than 2 a worker: one a batch
+
+
+def test_batched_workers_give_each_trial_its_summary_alone(tmp_path):
+    from runs.execution.parallel import run_one
+
+    configs = [TrialConfig(minutes=0.05, robots=r, speed_cm_s=v, seed=s, model=m)
+               for r, v, s, m in ((3, 10.0, 1, "lgmd2"), (2, 6.0, 2, "lgmds+dsns"),
+                                  (3, 6.0, 3, "lgmds+dsns"), (4, 10.0, 4, "lgmd1+lgmd2"))]
+    batched = run_trials(configs, tmp_path, workers=1)
+    assert [_strip(s) for s in batched] == [_strip(run_one(c.to_dict())) for c in configs]

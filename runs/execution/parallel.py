@@ -1,10 +1,13 @@
 """Many trials: a local process pool or a Dask cluster, resumable.
 
 The same trial function runs on either executor; a trial's result depends
-only on its config, so the results are identical wherever it ran. Each
-finished trial is written atomically to ``OUT/trials/<key>.json`` the
-moment it arrives, and ``resume`` skips trials whose file is there, so an
-interrupted experiment loses nothing.
+only on its config, so the results are identical wherever it ran. Workers
+get batches: trials that can share a render call (runs.experiments.batch)
+run in lockstep, a few a batch, balanced by their robot-frames, with at
+least two batches a worker where there are trials enough. Each finished
+trial is written atomically to ``OUT/trials/<key>.json`` the moment its
+batch arrives, and ``resume`` skips trials whose file is there, so an
+interrupted experiment loses only the batches still running.
 """
 
 from __future__ import annotations
@@ -21,18 +24,59 @@ from runs.execution.outputs import write_json_atomic
 from runs.execution.progress import announce_compile
 from runs.execution.progress import bar as progress_bar
 from runs.execution.stopping import Interrupted, stop_workers, worker_init
+from runs.experiments.batch import batch_key, run_batch
 from runs.experiments.trial import TrialConfig, run_trial
 
-__all__ = ["check_scheduler", "executor", "read_trial", "run_one", "run_trials", "trial_path",
-           "write_json_atomic"]
+__all__ = ["BATCH_TRIALS", "check_scheduler", "executor", "plan_batches", "read_trial",
+           "run_many", "run_one", "run_trials", "trial_path", "write_json_atomic"]
+
+#: The most trials a batch steps together: beyond a few, a batch saves little
+#: more time a trial, and a worker's progress comes in larger steps.
+BATCH_TRIALS = 8
 
 
-def run_one(config: dict) -> dict:
-    """The unit of work sent to a worker: a config dict in, a summary dict out."""
-    result = run_trial(TrialConfig.from_dict(config))
+def _summary_of(result) -> dict:
     summary = result.summary()
     summary["events"] = [list(e) for e in result.events]
     return summary
+
+
+def run_one(config: dict) -> dict:
+    """One trial alone: a config dict in, a summary dict out."""
+    return _summary_of(run_trial(TrialConfig.from_dict(config)))
+
+
+def run_many(configs: list[dict]) -> list[dict]:
+    """The unit of work sent to a worker: a batch of config dicts (sharing
+    runs.experiments.batch.batch_key) run in lockstep -> their summaries, in order."""
+    return [_summary_of(r) for r in run_batch([TrialConfig.from_dict(c) for c in configs])]
+
+
+def _cost(config: TrialConfig) -> int:
+    return config.robots * config.frames
+
+
+def plan_batches(configs, workers: int, largest: int = BATCH_TRIALS) -> list[list[TrialConfig]]:
+    """Batches of ``configs`` for ``workers`` workers, the costliest first.
+
+    Trials that can share a batch (batch_key) are dealt, costliest first, to
+    the batch with the least robot-frames so far; there are as many batches
+    as it takes to hold ``largest`` trials at most, and at least two a worker
+    (as the trials allow), so that the workers finish together."""
+    by_key: dict[tuple, list[TrialConfig]] = {}
+    for config in configs:
+        by_key.setdefault(batch_key(config), []).append(config)
+    batches = []
+    for group in by_key.values():
+        count = min(len(group), max(-(-len(group) // largest), 2 * workers))
+        bins: list[list[TrialConfig]] = [[] for _ in range(count)]
+        load = [0] * count
+        for config in sorted(group, key=lambda c: -_cost(c)):
+            k = min(range(count), key=lambda b: (len(bins[b]) >= largest, load[b]))
+            bins[k].append(config)
+            load[k] += _cost(config)
+        batches += bins
+    return sorted(batches, key=lambda b: -sum(_cost(c) for c in b))
 
 
 def trial_path(out_dir, config: TrialConfig) -> pathlib.Path:
@@ -123,6 +167,13 @@ def _line(summary) -> str:
             f"({summary['wall_seconds']:.0f} s)")
 
 
+def _worker_count(workers, scheduler) -> int:
+    """The local pool's size; a cluster's is not known here: this machine's cores."""
+    if workers is not None and not scheduler:
+        return workers
+    return os.cpu_count() or 1
+
+
 def run_trials(configs, out_dir, workers=None, scheduler=None, resume=False) -> list[dict]:
     """Run every config (skipping finished ones when ``resume``); summaries in config order."""
     configs = list(configs)
@@ -140,19 +191,19 @@ def run_trials(configs, out_dir, workers=None, scheduler=None, resume=False) -> 
         if todo:
             announce_compile()
             with executor(workers, scheduler) as pool:
-                # longest first, so that no worker is left with a long trial at the end
-                order = sorted(todo, key=lambda c: -c.robots * c.frames)
-                futures = {pool.submit(run_one, c.to_dict()): c for c in order}
+                # longest first, so that no worker is left with a long batch at the end
+                batches = plan_batches(todo, _worker_count(workers, scheduler))
+                futures = {pool.submit(run_many, [c.to_dict() for c in batch]): batch
+                           for batch in batches}
                 try:
                     for future in cf.as_completed(futures):
-                        config = futures[future]
-                        summary = future.result()
-                        write_json_atomic(trial_path(out_dir, config), summary)
-                        results[config.key] = summary
-                        bar.update(1)
-                        if bar.disable:
-                            print(f"[{len(results)}/{len(configs)}] {_line(summary)}",
-                                  file=sys.stderr, flush=True)
+                        for config, summary in zip(futures[future], future.result()):
+                            write_json_atomic(trial_path(out_dir, config), summary)
+                            results[config.key] = summary
+                            bar.update(1)
+                            if bar.disable:
+                                print(f"[{len(results)}/{len(configs)}] {_line(summary)}",
+                                      file=sys.stderr, flush=True)
                 except Interrupted as stop:
                     raise stop.with_message(
                         f"interrupted after {len(results)} of {len(configs)} trials; "

@@ -1,0 +1,214 @@
+"""Many closed-loop trials in lockstep, in one process.
+
+A :class:`Batch` steps K independent trials (each its own pymunk space,
+seed, robots and event counts) frame by frame together: one render call
+for every robot of every trial, one vision call for the robots of all
+trials that share vision parameters, one controller call for those that
+share behaviour parameters, one wheel conversion. The per-frame Python of
+a trial is then paid once a batch, not once a trial.
+
+Every robot's vision and control is computed robot by robot inside those
+calls, and each trial draws from its own generators, so a trial's result
+is bit-identical whether it runs alone (:func:`runs.experiments.trial.run_trial`)
+or in a batch of any size and company (tests/test_batch.py).
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+
+import numpy as np
+
+import arena
+import neural
+import render
+from runs.experiments.onsets import OnsetLog
+from runs.experiments.trial import TrialResult, new_recorder, result_of
+from runs.experiments.trial_config import TrialConfig
+
+__all__ = ["Batch", "batch_key", "run_batch"]
+
+#: What trials stepped together must share: the frame count, and what one
+#: render call takes for all of them (the camera and the arena's look but
+#: for its texture seed). Everything else (model, robots, speed, seed,
+#: vision overrides, tracking) may differ.
+SHARED = ("minutes", "fps", "field_of_view_deg", "camera_noise", "texture", "texture_period_m",
+          "wall_dark", "wall_light")
+
+
+def batch_key(config: TrialConfig) -> tuple:
+    """Trials with equal keys can be stepped in one :class:`Batch`."""
+    return tuple(getattr(config, name) for name in SHARED)
+
+
+class _Group:
+    """Consecutive robots of the batch that one vision or one controller call serves."""
+
+    def __init__(self, start, stop, part):
+        self.start, self.stop, self.part = start, stop, part
+
+
+def _groups(keys, starts, make):
+    """Runs of equal keys over consecutive trials -> [_Group], ``make(trials)`` its part."""
+    groups, k = [], 0
+    for _, run in itertools.groupby(keys):
+        size = len(list(run))
+        groups.append(_Group(int(starts[k]), int(starts[k + size]), make(range(k, k + size))))
+        k += size
+    return groups
+
+
+class Batch:
+    """``configs`` stepped in lockstep; :meth:`step` advances every trial a frame."""
+
+    def __init__(self, configs):
+        self.configs = list(configs)
+        if not self.configs or not all(isinstance(c, TrialConfig) for c in self.configs):
+            raise ValueError("a batch needs one or more TrialConfig")
+        if len({batch_key(c) for c in self.configs}) > 1:
+            raise ValueError(f"trials of one batch must share {', '.join(SHARED)}")
+        # trials sharing vision (then behaviour) parameters next to each other, so that
+        # each call serves consecutive rows; results come back in the configs' order
+        self.order = sorted(range(len(self.configs)), key=lambda k: self._sort_key(k))
+        trials = [self.configs[k] for k in self.order]
+        self.arena_configs = [c.arena_config() for c in trials]
+        self.worlds = arena.Worlds(arena.World(a, seed=c.seed)
+                                   for a, c in zip(self.arena_configs, trials))
+        starts = self.worlds.starts
+        self.recorders = [new_recorder(a) for a in self.arena_configs]
+        first = trials[0]
+        self.camera = first.camera()
+        self.shading = first.shading()
+        self.walls = np.ascontiguousarray(self.worlds.worlds[0].walls, dtype=np.float64)
+        for world in self.worlds.worlds:
+            if not np.array_equal(world.walls, self.walls):
+                raise ValueError("trials of one batch must share the arena's walls")
+        self.seeds = [c.seed for c in trials]
+        self._bodies = np.concatenate([
+            np.column_stack([np.zeros((c.robots, 2)), np.full(c.robots, a.robot_radius_m),
+                             np.full(c.robots, c.robot_gray)])
+            for a, c in zip(self.arena_configs, trials)])
+        self._own = np.concatenate([np.arange(c.robots, dtype=np.int64) for c in trials])
+        self._trials = trials
+        self.vision = _groups([c.vision_params() for c in trials], starts, self._vision_part)
+        self.control_groups = _groups([(c.behaviour_params(), c.vision_params()) for c in trials],
+                               starts, self._control_part)
+        self.explanations = [[] for _ in trials]
+        self.frame = 0
+        self.views = self.outs = self.wheels = self._onsets = None
+
+    def _sort_key(self, k):
+        c = self.configs[k]
+        return (repr(c.vision_params()), repr(c.behaviour_params()))
+
+    def _vision_part(self, trials):
+        c = self._trials[trials[0]]
+        params = c.vision_params()
+        n = sum(self._trials[k].robots for k in trials)
+        vision = neural.VisionSystem(params, n, self.camera.height, self.camera.width)
+        log = OnsetLog(n, c.fps, params.recognition.window_frames,
+                       self.arena_configs[trials[0]].wheel_base_m)
+        return vision, log
+
+    def _control_part(self, trials):
+        members = [self._trials[k] for k in trials]
+        return arena.Behaviour.of_trials(members[0].behaviour_params(),
+                                         [c.robots for c in members],
+                                         [c.behaviour_seed for c in members],
+                                         config=self.arena_configs[trials[0]])
+
+    def render(self) -> None:
+        """Every robot's view of every trial, in one call."""
+        poses = self.worlds.poses()
+        discs = self._bodies.copy()
+        discs[:, :2] = poses[:, :2]
+        starts, frame = self.worlds.starts, self.frame
+        self.views = render.render_scenes(
+            self.camera, poses, discs, self.walls, self._own, starts, starts,
+            shading=self.shading, noise_keys=[(s << 32) | frame for s in self.seeds],
+            texture_seeds=self.seeds)
+
+    def see(self) -> None:
+        """The vision systems: one call for each run of trials sharing vision parameters."""
+        views = self.views
+        self.outs = [group.part[0].step(views[group.start:group.stop]) for group in self.vision]
+
+    def control(self) -> None:
+        """Behaviours to wheel speeds: one call a run of trials sharing behaviour parameters."""
+        outs = self.outs
+        pattern = np.concatenate([o.pattern for o in outs])
+        collision = np.concatenate([o.collision for o in outs])
+        turning = np.concatenate([o.turning for o in outs])
+        stuck = self.worlds.stuck()
+        n = self.worlds.n_robots
+        left, right = np.empty(n), np.empty(n)
+        state, avoid, reflex = (np.empty(n, np.int64), np.empty(n, bool), np.empty(n, bool))
+        for group in self.control_groups:
+            a, b, ctrl = group.start, group.stop, group.part
+            left[a:b], right[a:b] = ctrl.step(pattern[a:b], collision[a:b], turning[a:b],
+                                              stuck[a:b])
+            state[a:b], avoid[a:b], reflex[a:b] = ctrl.state, ctrl.avoid_onset, ctrl.reflex_onset
+        self.worlds.set_wheels(left, right)
+        self.wheels = (left, right)  # m/s; an environment may replace some and set them again
+        for group, out in zip(self.vision, outs):
+            a, b = group.start, group.stop
+            group.part[1].push(out, state[a:b], left[a:b], right[a:b])
+        self._onsets = (avoid, reflex)
+
+    def physics(self) -> None:
+        self.worlds.step()
+
+    def count(self) -> None:
+        """Every trial's ground-truth events of this frame; closes the frame."""
+        avoid, reflex = self._onsets
+        starts = self.worlds.starts.tolist()
+        for k, (world, recorder) in enumerate(zip(self.worlds.worlds, self.recorders)):
+            a, b = starts[k], starts[k + 1]
+            for event in recorder.update_from(world, avoid[a:b], reflex[a:b]):
+                self.explanations[k].append(self._explain(k, event, world)
+                                            if event.event == "avoid" else None)
+        self.frame += 1
+
+    #: The parts of a frame, in order, as runs.experiments.trial.Trial.PARTS.
+    PARTS = ("render", "see", "control", "physics", "count")
+
+    def step(self) -> None:
+        """One frame of every trial: render, see, decide, drive, step, count."""
+        self.render()
+        self.see()
+        self.control()
+        self.physics()
+        self.count()
+
+    def _explain(self, k, event, world):
+        robot = int(self.worlds.starts[k]) + event.robot
+        group = next(g for g in self.vision if g.start <= robot < g.stop)
+        return group.part[1].describe(event.robot, event.frame, world, slot=robot - group.start)
+
+    def results(self, wall_seconds: float) -> list[TrialResult]:
+        """Each trial's result, in the order of ``configs``; ``wall_seconds``
+        (the batch's) is shared among them by their robot-frames."""
+        total = sum(c.robots for c in self._trials)
+        by_position = [result_of(c, wall_seconds * c.robots / total, recorder, explained)
+                       for c, recorder, explained in zip(self._trials, self.recorders,
+                                                         self.explanations)]
+        out = [None] * len(self.configs)
+        for position, k in enumerate(self.order):
+            out[k] = by_position[position]
+        return out
+
+
+def run_batch(configs, progress=None) -> list[TrialResult]:
+    """Run ``configs`` (sharing :func:`batch_key`) to their end in lockstep.
+
+    ``progress(frames_done)``, when given, is called every few seconds of
+    simulated time."""
+    batch = Batch(configs)
+    frames = batch.configs[0].frames
+    t0 = time.perf_counter()
+    for f in range(frames):
+        batch.step()
+        if progress is not None and f % 300 == 299:
+            progress(f + 1)
+    return batch.results(time.perf_counter() - t0)
