@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from runs.bench.kernels import (COUNTS, SIZES, bench_neural, bench_render_sizes, format_neural,
                                 format_render)
+from runs.bench.batch import bench_batch, format_batch, format_table
 from runs.bench.loop import bench_loop, format_loop, peak_memory_mb
 
 __all__ = ['bench_all', 'format_all', 'plot_bench']
 
 
-def bench_all(seconds=1.0, frames=600, plot=None) -> dict:
+def bench_all(seconds=1.0, frames=600, plot=None, trials=8, table=None) -> dict:
+    """Every figure; ``table()`` (when given) times the whole Table II last."""
     result = bench_neural(counts=COUNTS, seconds=seconds)
     result["neural_sizes"] = [
         row for (w, h) in SIZES[1:]
@@ -18,10 +20,13 @@ def bench_all(seconds=1.0, frames=600, plot=None) -> dict:
     result["render"] = bench_render_sizes(COUNTS, SIZES[:1], seconds)
     result["render_sizes"] = bench_render_sizes((4,), SIZES[1:], seconds)
     result["loop"] = bench_loop(COUNTS, frames)
+    result["batch"] = bench_batch(trials=trials, frames=frames, seconds=seconds)
     result["peak_memory_mb"] = {"robots_7_trial": peak_memory_mb()}
     from runs.bench.logging_cost import bench_logging
 
     result["logging"] = bench_logging()
+    if table is not None:
+        result["table"] = table()
     if plot:
         plot_bench(result, plot)
         result["plot"] = str(plot)
@@ -34,12 +39,14 @@ def format_all(result) -> str:
         lines.append(f"  {row['width']:>4}x{row['height']:<4} {row['robot_frames_per_s']:>12,.0f}"
                      " robot-frames/s")
     lines += ["", format_render(result["render"] + result["render_sizes"]), "",
-              format_loop(result["loop"]), "",
+              format_loop(result["loop"]), "", format_batch(result["batch"]), "",
               f"peak memory of one worker (7-robot trial): "
               f"{result['peak_memory_mb']['robots_7_trial']:.0f} MB", ""]
     from runs.bench.logging_cost import format_logging
 
     lines.append(format_logging(result["logging"]))
+    if "table" in result:
+        lines += ["", format_table(result["table"])]
     return "\n".join(lines)
 
 

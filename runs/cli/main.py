@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 import sys
 
@@ -58,47 +57,6 @@ def profile_argument(parser) -> None:
                                           f"(default {DEFAULT_PROFILE}; README, Modelling choices)")
 
 
-def _cmd_bench(args) -> int:
-    from runs import bench
-
-    from runs.cli import checks
-    from runs.execution.outputs import writable_file
-    from runs.execution.progress import announce_compile
-
-    what = args.what
-    if args.plot and what != "all":
-        raise UserError("--plot needs 'synvis bench all'")
-    checks.positive_seconds("--seconds", args.seconds, 600.0)
-    checks.integer("--frames", args.frames, 1, 1_000_000)
-    if args.json:
-        writable_file(args.json, "--json")
-    if args.plot:
-        writable_file(args.plot, "--plot", (".png",))
-    announce_compile()
-    if what == "all":
-        result = bench.bench_all(seconds=args.seconds, frames=args.frames, plot=args.plot)
-        print(bench.format_all(result), flush=True)
-    elif what == "neural":
-        result = bench.main_neural(seconds=args.seconds)
-    elif what == "logging":
-        from runs.bench.logging_cost import bench_logging, format_logging
-
-        result = {"logging": bench_logging()}
-        print(format_logging(result["logging"]), flush=True)
-    elif what == "render":
-        result = {"render": bench.bench_render_sizes(bench.COUNTS, bench.SIZES, args.seconds)}
-        print(bench.format_render(result["render"]), flush=True)
-    else:
-        result = {"loop": bench.bench_loop(bench.COUNTS, args.frames)}
-        print(bench.format_loop(result["loop"]), flush=True)
-    if args.json:
-        pathlib.Path(args.json).write_text(json.dumps(result, indent=2))
-        print(f"wrote {args.json}")
-    if args.plot:
-        print(f"wrote {args.plot}")
-    return 0
-
-
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="synvis",
@@ -119,21 +77,14 @@ def _parser() -> argparse.ArgumentParser:
 
     from runs.cli import fidelity as cli_fidelity
     from runs.cli import openloop
+    from runs.cli import bench as cli_bench
     from runs.cli import trials as cli_trials
 
     cli_trials.register(sub)
     openloop.register(sub)
     cli_fidelity.register(sub)
+    cli_bench.register(sub)
 
-    bench = sub.add_parser("bench", help="throughput of the kernels")
-    bench.add_argument("what", nargs="?", default="all",
-                       choices=("all", "neural", "render", "loop", "logging"))
-    bench.add_argument("--seconds", type=float, default=1.0, help="timing budget per figure")
-    bench.add_argument("--frames", type=int, default=600,
-                       help="closed-loop frames timed per robot count")
-    bench.add_argument("--plot", help="write robot-frames/s against robots and image size (PNG)")
-    bench.add_argument("--json", help="also write the figures as one JSON object")
-    bench.set_defaults(run=_cmd_bench)
     return parser
 
 
