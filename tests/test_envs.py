@@ -8,7 +8,7 @@ pytest.importorskip("pettingzoo")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from pettingzoo.test import parallel_api_test  # noqa: E402
 
-from runs.envs import ArenaEnv, ArenaParallelEnv, PaperController  # noqa: E402
+from runs.envs import ArenaEnv, ArenaParallelEnv, ArenaVectorEnv, PaperController  # noqa: E402
 from runs.experiments.trial import TrialConfig  # noqa: E402
 
 SHORT = TrialConfig(robots=3, minutes=0.05, speed_cm_s=10.0)
@@ -69,3 +69,30 @@ def test_bad_options_are_clear():
         ArenaParallelEnv(SHORT, observation="pixels")
     with pytest.raises(ValueError, match="render_mode"):
         ArenaEnv(SHORT, render_mode="human")
+
+
+def test_the_vector_env_steps_each_copy_as_the_single_env_bit_for_bit():
+    config = TrialConfig(robots=3, minutes=0.1, speed_cm_s=10.0)
+    vector = ArenaVectorEnv(3, config)
+    assert vector.observation_space.shape == (3, 72, 99)
+    assert vector.action_space.shape == (3, 2)
+    singles = [ArenaEnv(config) for _ in range(3)]
+    obs, _ = vector.reset(seed=11)
+    alone = [env.reset(seed=11 + k)[0] for k, env in enumerate(singles)]
+    assert np.array_equal(obs, np.stack(alone))
+    rng = np.random.default_rng(2)
+    rewards = np.zeros(3)
+    for _ in range(config.frames):
+        actions = rng.uniform(0, 35, (3, 2)).astype(np.float32)
+        obs, reward, terminated, truncated, infos = vector.step(actions)
+        steps = [env.step(a) for env, a in zip(singles, actions)]
+        assert np.array_equal(obs, np.stack([s[0] for s in steps]))
+        assert reward.tolist() == [s[1] for s in steps]
+        assert truncated.tolist() == [s[3] for s in steps]
+        assert infos["events"] == [s[4]["events"] for s in steps]
+        rewards += reward
+    assert truncated.all() and not terminated.any()
+    assert rewards.sum() < 0  # the copies crashed now and then, and paid for it
+    obs, reward, _, truncated, _ = vector.step(np.zeros((3, 2)))  # next-step autoreset
+    assert not truncated.any() and np.array_equal(obs, np.stack(
+        [env.reset(seed=config.seed + k)[0] for k, env in enumerate(singles)]))
