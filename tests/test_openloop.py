@@ -59,6 +59,21 @@ def test_openloop_all_writes_the_grid(tmp_path):
     assert (tmp_path / "fig4.png").stat().st_size > 20_000
 
 
+def test_openloop_grid_on_workers_is_the_grid_of_one_process(tmp_path):
+    from runs.execution.parallel import executor
+
+    here = openloop.openloop_grid(speeds=(6.0, 15.0), repeats=2)
+    with executor(workers=2) as pool:
+        pooled = openloop.openloop_grid(speeds=(6.0, 15.0), repeats=2, pool=pool)
+    assert list(pooled) == list(here)
+    for key in here:
+        assert np.array_equal(pooled[key].counts, here[key].counts)
+        assert np.array_equal(pooled[key].potentials, here[key].potentials)
+    assert sum(c.counts.sum() for c in here.values()) > 0
+    assert _main(["openloop", "--all", "--repeats", "1", "--workers", "1",
+                  "--out", str(tmp_path)]) == 0
+
+
 def test_angular_writes_its_files(tmp_path):
     assert _main(["angular", "--repeats", "2", "--speed", "15", "--out", str(tmp_path)]) == 0
     rows = _rows(tmp_path / "angular.csv")
@@ -78,6 +93,9 @@ def test_angular_writes_its_files(tmp_path):
     (["openloop", "--all", "--pattern", "left"], "--pattern"),
     (["openloop", "--all", "--speed", "12"], "12"),
     (["openloop"], "--all"),
+    (["openloop", "--all", "--workers", "0"], "0"),
+    (["openloop", "--all", "--scheduler", "nowhere"], "nowhere"),
+    (["openloop", "--pattern", "looming", "--workers", "2"], "--all"),
     (["angular", "--speed", "0"], "0"),
     (["angular", "--repeats", "0"], "0"),
     (["angular", "--model", "lgmd3"], "lgmd3"),

@@ -78,9 +78,9 @@ def _run_single(args, scene, out) -> list:
 def _run_all(args, scene, out) -> list:
     from runs.recording.plots import plot_potential_grid, plot_spike_grid
 
-    with _recorder(args, scene) as hook:
+    with _recorder(args, scene) as hook, _pool(args, hook) as pool:
         grid = openloop_grid(PATTERNS, GRID_SPEEDS_CM_S, args.repeats, args.seed, args.model,
-                             scene, hook, _profile_vision(args))
+                             scene, hook, _profile_vision(args), pool)
     rows = (row for (p, s), c in grid.items() for row in _count_rows((p, f"{s:g}"), c))
     write_rows(out / "spikes.csv", ("pattern", "speed_cm_s", "repeat", *neural.NEURONS), rows)
     plot_spike_grid(out / "fig5.png", {k: c.counts for k, c in grid.items()},
@@ -105,6 +105,12 @@ def _cmd_openloop(args) -> int:
         if args.all and args.speed is not None:
             raise ValueError(f"--speed {args.speed:g} does not go with --all, which runs "
                              f"{', '.join(f'{s:g}' for s in GRID_SPEEDS_CM_S)} cm/s")
+        if args.all:
+            from runs.cli import checks
+
+            checks.runner(args.workers, args.scheduler, "--")
+        elif args.workers is not None or args.scheduler:
+            raise ValueError("--workers and --scheduler go with --all")
         scene = _checked_args(args)
     except ValueError as error:
         raise UserError(str(error)) from None
@@ -162,6 +168,18 @@ def _common(parser) -> None:
 
 
 @contextlib.contextmanager
+def _pool(args, hook):
+    """The workers of --all (none when --rerun records in this process)."""
+    if hook is not None:
+        yield None
+        return
+    from runs.execution.parallel import executor
+
+    with executor(args.workers, args.scheduler) as pool:
+        yield pool
+
+
+@contextlib.contextmanager
 def _recorder(args, scene):
     """The --rerun hook (repeat 0 of each course), or None; closed at the end."""
     if not args.rerun:
@@ -193,6 +211,9 @@ def register(subparsers) -> None:
     op.add_argument("--all", action="store_true",
                     help="every pattern at " + ", ".join(f"{s:g}" for s in GRID_SPEEDS_CM_S)
                          + " cm/s (Fig. 5 grid, Fig. 4 at the fastest)")
+    op.add_argument("--workers", type=int,
+                    help="with --all: local worker processes, a speed each (default: every core)")
+    op.add_argument("--scheduler", help="with --all: a Dask scheduler address (tcp://host:port)")
     _common(op)
     op.set_defaults(run=_cmd_openloop)
 

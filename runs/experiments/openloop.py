@@ -27,6 +27,7 @@ from runs.experiments.stage import (Course, Scene, is_finite_number, sample_path
                                     straight_paths, unit_jitter)
 
 __all__ = [
+    "grid_batch",
     "ANGLES_DEG",
     "GRID_SPEEDS_CM_S",
     "PATTERNS",
@@ -186,8 +187,13 @@ def _angular_course(scene, angle_deg, speed, repeats, seed, params, hook=None) -
 
 def openloop_grid(patterns=PATTERNS, speeds=GRID_SPEEDS_CM_S, repeats=10, seed=0,
                   model="lgmds+dsns", scene: Scene | None = None, hook=None,
-                  vision=None) -> dict:
-    """Fig. 5: ``{(pattern, speed_cm_s): Course}`` over every pattern and speed."""
+                  vision=None, pool=None) -> dict:
+    """Fig. 5: ``{(pattern, speed_cm_s): Course}`` over every pattern and speed.
+
+    ``pool`` (a concurrent.futures executor) takes the grid in batches, one
+    a speed (every pattern at it); a course depends only on its arguments,
+    so the grid is the same either way. A ``hook`` records in this process,
+    so with one the grid runs here."""
     for p in patterns:
         check_pattern(p)
     for s in speeds:
@@ -195,10 +201,26 @@ def openloop_grid(patterns=PATTERNS, speeds=GRID_SPEEDS_CM_S, repeats=10, seed=0
     courses = [(p, float(s)) for s in speeds for p in patterns]
     out = {}
     with bar(len(courses), "course") as shown:
-        for p, s in courses:
-            out[(p, s)] = run_course(p, s, repeats, seed, model, scene, hook, vision)
-            shown.update(1)
-    return out
+        if pool is None or hook is not None:
+            for p, s in courses:
+                out[(p, s)] = run_course(p, s, repeats, seed, model, scene, hook, vision)
+                shown.update(1)
+            return out
+        import concurrent.futures as cf
+
+        batches = [[c for c in courses if c[1] == float(s)] for s in speeds]
+        jobs = {pool.submit(grid_batch, batch, repeats, seed, model, scene, vision): batch
+                for batch in batches}
+        for job in cf.as_completed(jobs):
+            for key, course in zip(jobs[job], job.result()):
+                out[key] = course
+                shown.update(1)
+    return {key: out[key] for key in courses}
+
+
+def grid_batch(courses, repeats, seed, model, scene, vision) -> list[Course]:
+    """A worker's share of :func:`openloop_grid`: these (pattern, speed) courses, in order."""
+    return [run_course(p, s, repeats, seed, model, scene, None, vision) for p, s in courses]
 
 
 def angular_sweep(angles_deg=ANGLES_DEG, speed_cm_s=DEFAULT_SPEED_CM_S, repeats=10, seed=0,
