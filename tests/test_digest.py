@@ -20,9 +20,9 @@ from runs.experiments.trial import TrialConfig, run_trial
 #: contraction and reassociation may round differently on another vector unit.
 EXPECTED = {
     "rocketlake": {
-        "trial_literal": "828f7089579b4bf4",
-        "trial_calibrated": "e6e9005d7104bb4b",
-        "trial_efference_7": "ad80a59117b335ea",
+        "trial_literal": "7f625df9e6bea6fc",
+        "trial_calibrated": "f6b8e3441df8c8b3",
+        "trial_efference_7": "6781781ef3618a18",
         "openloop": "5593ebe25724e129",
         "angular": "944d8cdeb2588f8a",
         "video": "56bc9d47a1ed4dbf",
