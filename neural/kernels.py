@@ -34,8 +34,6 @@ from neural.state import (
     F_ON,
     FAST_RE,
     FAST_RI,
-    LATERAL_OFF,
-    LATERAL_ON,
     N_PADDED,
     N_PLANES,
     PADDED_P,
@@ -46,6 +44,7 @@ from neural.state import (
     S_LGMD2,
     Scratch,
     VisionState,
+    row_stride,
 )
 
 __all__ = ["DEPENDENCIES", "FLUSH", "LAYER_NAMES", "vision_step"]
@@ -79,17 +78,18 @@ def vision_step(coefficients, state, scratch, frames, record, layers, potentials
     coefficients = Coefficients(*coefficients)
     state = VisionState(*state)
     scratch = Scratch(*scratch)
-    planes, padded = scratch.planes, scratch.padded
+    planes, padded, lateral = scratch.planes, scratch.padded, scratch.lateral
     n, h, w = frames.shape
+    stride = row_stride(w)
     # numba does not check bounds: arrays that do not fit would be read past their ends
     n_i, n_t = coefficients.persistence_weights.shape[0], coefficients.window_frames
     fits_state = (state.luminance.shape == (n, h, w)
                   and state.persistence.shape == (n, n_i, h, w)
-                  and state.adaptation.shape == (n, 3, h, w)
-                  and state.delayed.shape == (n, 2, h, w) and state.primed.shape[0] == n
+                  and state.adaptation.shape == (n, 3, h, stride)
+                  and state.delayed.shape == (n, 2, h, stride) and state.primed.shape[0] == n
                   and state.spike_history.shape == (n, n_t, 4)
                   and state.history_position.shape[0] == 1 and state.turning.shape[0] == n)
-    fits_scratch = (planes.shape == (N_PLANES, h, w)
+    fits_scratch = (planes.shape == (N_PLANES, h, stride) and lateral.shape == (2, h + 2, stride)
                     and padded.shape == (N_PADDED, h + 2 * FAST_RI, w + 2 * FAST_RI))
     fits_outputs = (potentials.shape == (n, 4) and spikes.shape == (n, 4)
                     and pattern.shape[0] == n and collision.shape[0] == n
@@ -112,11 +112,11 @@ def vision_step(coefficients, state, scratch, frames, record, layers, potentials
     weights, offsets = coefficients.persistence_weights, coefficients.correlator_offsets
     fast = excitatory.shape[0] // 2 <= FAST_RE and inhibitory.shape[0] // 2 <= FAST_RI
     w_e, w_i = by_distance(excitatory, FAST_RE), by_distance(inhibitory, FAST_RI)
-    pad_e = np.zeros(w + 2 * (excitatory.shape[0] // 2), np.float32)
-    pad_i = np.zeros(w + 2 * (inhibitory.shape[0] // 2), np.float32)
-    pad_lateral = np.zeros(w + 2, np.float32)
-    column_e = np.zeros(w, np.float32)
-    column_i = np.zeros(w, np.float32)
+    # the general lamina takes whole rows of the planes
+    pad_e = np.zeros(stride + 2 * (excitatory.shape[0] // 2), np.float32)
+    pad_i = np.zeros(stride + 2 * (inhibitory.shape[0] // 2), np.float32)
+    column_e = np.zeros(stride, np.float32)
+    column_i = np.zeros(stride, np.float32)
     uses_dsns = coefficients.uses_dsns
     for r in range(n):
         adaptation, delayed = state.adaptation[r], state.delayed[r]
@@ -136,20 +136,19 @@ def vision_step(coefficients, state, scratch, frames, record, layers, potentials
             lamina_rows(planes, excitatory, inhibitory, inhibitory_weight, adaptation, rise_gain,
                         decay_gain, column_e, column_i)
         state.primed[r] = True
-        lateral_rows(delayed[0], planes[LATERAL_ON], pad_lateral)
-        lateral_rows(delayed[1], planes[LATERAL_OFF], pad_lateral)
+        lateral_rows(delayed, lateral)
         # the models without DSNs do not pay for them (their DSN outputs stay 0)
-        sum_dsn = dsn_sum(planes, delayed[0], delayed[1], offsets) if uses_dsns else 0.0
+        sum_dsn = dsn_sum(planes, delayed[0], delayed[1], offsets, w) if uses_dsns else 0.0
         if r == record:
             if uses_dsns:
-                dsn_map(planes, delayed[0], delayed[1], offsets)
+                dsn_map(planes, delayed[0], delayed[1], offsets, w)
             else:
                 planes[DSN_MAP] = 0.0
-        sum1, sum2 = lgmd_rows(planes, delayed, on_inhibition, off_local, lgmd1, lgmd2,
-                               delay_gain, r == record)
+        sum1, sum2 = lgmd_rows(planes, lateral, delayed, on_inhibition, off_local, lgmd1,
+                               lgmd2, delay_gain, r == record, w)
         if r == record:
             for k, plane in enumerate(_LAYER_PLANES):
-                layers[k] = planes[plane]
+                layers[k] = planes[plane, :, :w]
         # the lobula and the switch take the whole coefficients, arrays and all, so
         # that LLVM compiles them apart and their divisions by loop invariants
         # (n K_sig, 1 - Delta_C, the ceilings) stay divisions: inlined here, 'arcp'

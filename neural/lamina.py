@@ -38,10 +38,15 @@ __all__ = [
 #: that it never becomes subnormal (subnormal arithmetic is 3-4x slower).
 FLUSH = 1e-6
 
+# The least float32 >= FLUSH: float32 state compared with it flushes exactly
+# what a comparison with the float64 FLUSH would, without widening every value.
+_FLUSH32 = np.nextafter(np.float32(FLUSH), np.float32(np.inf))
+assert np.float64(_FLUSH32) >= FLUSH > np.float64(np.nextafter(_FLUSH32, np.float32(0.0)))
+
 
 @kernel
 def flush(value):
-    return value if abs(value) >= FLUSH else np.float32(0.0)
+    return value if abs(value) >= _FLUSH32 else np.float32(0.0)
 
 
 @kernel
@@ -226,7 +231,9 @@ def lamina_fast(planes, padded, w_e, w_i, inhibitory_weight, adaptation, rise_ga
     are the zero padding), and the band-pass, split and adaptation follow in
     the same loop, so nothing between the passes and F goes back to memory.
     """
-    h, w = planes.shape[1], planes.shape[2]
+    # whole rows of the planes (state.row_stride: a multiple of 8 columns, so no
+    # scalar remainder); past the image they read on into the padded row below
+    h, w = planes.shape[1], planes.shape[2] & ~7
     e0, e1, e2 = w_e[0], w_e[1], w_e[2]
     i0, i1, i2, i3, i4 = w_i[0], w_i[1], w_i[2], w_i[3], w_i[4]
     for y in range(h):

@@ -123,6 +123,24 @@ def test_decaying_state_never_goes_subnormal():
         assert nonzero.size == 0 or nonzero.min() >= tiny, name
 
 
+def test_the_padding_the_flat_loops_rely_on_stays_zero():
+    """The rows of D' and of the lateral work space are longer than the image
+    (state.row_stride), and medulla.lateral_rows reads their extra columns and
+    rows as W_l's zero padding: nothing may ever write them."""
+    from neural.system import _kernel_scratch
+
+    rng = np.random.default_rng(16)
+    h, w = 37, 53
+    vision = neural.VisionSystem(neural.VisionParams(), n_robots=2, height=h, width=w)
+    for frame in _random_sequence(rng, 12, h, w):
+        vision.step(np.stack([frame, frame[::-1]]).astype(np.float32), record=1)
+    delayed = vision.state.delayed
+    assert delayed.shape[-1] == neural.state.row_stride(w) > w
+    assert delayed[..., :w].any() and not delayed[..., w:].any()
+    lateral = neural.Scratch(*_kernel_scratch(h, w)).lateral  # this thread's, just used
+    assert lateral[:, 1:-1].any() and not lateral[:, [0, -1]].any()
+
+
 @pytest.mark.parametrize("overrides", [
     # the general loops, beside the fused ones the defaults take
     {"lamina.excitatory_size_px": 7, "lamina.inhibitory_size_px": 13,
