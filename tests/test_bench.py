@@ -32,3 +32,23 @@ def test_bench_command_writes_json(tmp_path, capsys):
     assert [r["n"] for r in data["loop"]] == list(bench.COUNTS)
     assert "robot-frames/s" in capsys.readouterr().out
     assert main(["bench", "neural", "--plot", str(tmp_path / "x.png")]) == 2
+
+
+def test_bench_batch_and_table_report_their_figures(tmp_path, capsys):
+    from runs.bench.batch import bench_batch, bench_table, format_batch, format_table
+
+    rows = bench_batch(counts=(2,), trials=2, frames=8, seconds=0.05)
+    row = rows[0]
+    assert (row["n"], row["trials"]) == (2, 2)
+    assert set(row["split_us"]) == {"render", "see", "control", "physics", "count"}
+    assert row["hour_seconds"] > 0 and 0 < row["loop_to_kernel"] < 5
+    assert "loop/kernel" in format_batch(rows)
+    table = bench_table(minutes=0.02, seeds=1, workers=1)
+    assert table["trials"] == 12 and table["wall_seconds"] > 0
+    assert "12 trials" in format_table(table)
+    path = tmp_path / "t.json"
+    assert main(["bench", "table", "--table-minutes", "0.02", "--workers", "1",
+                 "--json", str(path)]) == 0
+    assert json.loads(path.read_text())["table"]["seeds"] == 1
+    assert main(["bench", "batch", "--trials", "0"]) == 2
+    assert "--trials" in capsys.readouterr().err

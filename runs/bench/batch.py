@@ -44,6 +44,7 @@ def _kernel_alone(batch, seconds):
 def bench_batch(counts=BATCH_COUNTS, trials=BATCH_TRIALS, frames=600, speed_cm_s=10.0,
                 seconds=1.0) -> list[dict]:
     """Per robot count: ``trials`` trials (seeds 1..trials) stepped as one batch."""
+    from runs.bench.loop import timed_frame
     from runs.experiments.batch import Batch
     from runs.experiments.trial import TrialConfig
 
@@ -56,14 +57,8 @@ def bench_batch(counts=BATCH_COUNTS, trials=BATCH_TRIALS, frames=600, speed_cm_s
             batch.step()
         frame = _best_block(batch.step, frames)
         totals = dict.fromkeys(batch.PARTS, 0.0)
-        clock = time.perf_counter
         for _ in range(frames):
-            last = clock()
-            for part in batch.PARTS:
-                getattr(batch, part)()
-                now = clock()
-                totals[part] += now - last
-                last = now
+            timed_frame(batch, totals)
         kernel = _kernel_alone(batch, seconds)
         robots = n * trials
         loop_rate = robots / frame

@@ -9,7 +9,8 @@ import time
 from runs.bench.kernels import COUNTS
 from runs.experiments.trial import Trial
 
-__all__ = ['LOOP_PARTS', 'SPLIT_NAMES', 'bench_loop', 'format_loop', 'peak_memory_mb', 'subsystem_clock']
+__all__ = ['LOOP_PARTS', 'SPLIT_NAMES', 'bench_loop', 'format_loop', 'peak_memory_mb', 'subsystem_clock',
+           'timed_frame']
 
 
 LOOP_PARTS = Trial.PARTS
@@ -21,8 +22,8 @@ SPLIT_NAMES = {"render": "render", "see": "neural", "control": "control",
                "physics": "physics", "count": "events"}
 
 
-def _timed_frame(trial, totals):
-    """One closed-loop frame, its parts (Trial.PARTS) timed one by one."""
+def timed_frame(trial, totals):
+    """One closed-loop frame of a Trial or a Batch, its ``PARTS`` timed one by one."""
     clock = time.perf_counter
     last = clock()
     for part in trial.PARTS:
@@ -98,7 +99,7 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
             loop = min(loop, (time.perf_counter() - t0) / block)
         totals = dict.fromkeys(LOOP_PARTS, 0.0)
         for _ in range(frames):
-            _timed_frame(trial, totals)
+            timed_frame(trial, totals)
         split = {SPLIT_NAMES[part]: 1e6 * totals[part] / frames for part in LOOP_PARTS}
         best = None
         for _ in range(4):

@@ -22,7 +22,7 @@ def _checked(args) -> None:
     checks.integer("--frames", args.frames, 1, 1_000_000)
     checks.integer("--trials", args.trials, 1, 64)
     checks.integer("--table-seeds", args.table_seeds, 1, 100)
-    checks.number("--table-minutes", args.table_minutes, 0.1, 24 * 60, " minutes")
+    checks.number("--table-minutes", args.table_minutes, 0.01, 24 * 60, " minutes")
     checks.integer("--workers", args.workers, 1, 1024)
     if args.json:
         writable_file(args.json, "--json")
