@@ -17,17 +17,6 @@ BATCH_COUNTS = (4, 7)
 BATCH_TRIALS = 8
 
 
-def _best_block(step, frames):
-    block = max(1, frames // 4)
-    best = float("inf")
-    for _ in range(4):  # the best block: least disturbed by the rest of the machine
-        t0 = time.perf_counter()
-        for _ in range(block):
-            step()
-        best = min(best, (time.perf_counter() - t0) / block)
-    return best
-
-
 def _kernel_alone(batch, seconds):
     """Robot-frames/s of the vision system alone on the batch's last views,
     from a copy of its state (the batch is left as it was)."""
@@ -44,7 +33,7 @@ def _kernel_alone(batch, seconds):
 def bench_batch(counts=BATCH_COUNTS, trials=BATCH_TRIALS, frames=600, speed_cm_s=10.0,
                 seconds=1.0) -> list[dict]:
     """Per robot count: ``trials`` trials (seeds 1..trials) stepped as one batch."""
-    from runs.bench.loop import timed_frame
+    from runs.bench.loop import best_block, timed_frame
     from runs.experiments.batch import Batch
     from runs.experiments.trial import TrialConfig
 
@@ -55,7 +44,7 @@ def bench_batch(counts=BATCH_COUNTS, trials=BATCH_TRIALS, frames=600, speed_cm_s
         batch = Batch(configs)
         for _ in range(30):  # compile / load caches, leave the start-up transient
             batch.step()
-        frame = _best_block(batch.step, frames)
+        frame = best_block(batch.step, frames)
         totals = dict.fromkeys(batch.PARTS, 0.0)
         for _ in range(frames):
             timed_frame(batch, totals)

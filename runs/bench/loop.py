@@ -10,7 +10,7 @@ from runs.bench.kernels import COUNTS
 from runs.experiments.trial import Trial
 
 __all__ = ['LOOP_PARTS', 'SPLIT_NAMES', 'bench_loop', 'format_loop', 'peak_memory_mb', 'subsystem_clock',
-           'timed_frame']
+           'best_block', 'timed_frame']
 
 
 LOOP_PARTS = Trial.PARTS
@@ -20,6 +20,19 @@ LOOP_PARTS = Trial.PARTS
 #: rendering, the neural vision system, behaviours and wheels, Chipmunk, events.
 SPLIT_NAMES = {"render": "render", "see": "neural", "control": "control",
                "physics": "physics", "count": "events"}
+
+
+def best_block(step, frames):
+    """Seconds a ``step()``: the best of four blocks of ``frames / 4`` steps, the one
+    least disturbed by the rest of the machine."""
+    block = max(1, frames // 4)
+    best = float("inf")
+    for _ in range(4):
+        t0 = time.perf_counter()
+        for _ in range(block):
+            step()
+        best = min(best, (time.perf_counter() - t0) / block)
+    return best
 
 
 def timed_frame(trial, totals):
@@ -90,13 +103,8 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
         trial = Trial(config)
         for _ in range(30):  # compile / load caches, leave the start-up transient
             trial.step()
+        loop = best_block(trial.step, frames)
         block = max(1, frames // 4)
-        loop = float("inf")
-        for _ in range(4):  # the best block: least disturbed by the rest of the machine
-            t0 = time.perf_counter()
-            for _ in range(block):
-                trial.step()
-            loop = min(loop, (time.perf_counter() - t0) / block)
         totals = dict.fromkeys(LOOP_PARTS, 0.0)
         for _ in range(frames):
             timed_frame(trial, totals)

@@ -23,10 +23,7 @@ class PaperController:
         n = len(self.agents)
         camera = config.camera()
         self.vision = neural.VisionSystem(config.vision_params(), n, camera.height, camera.width)
-        params = arena.BehaviourParams(speed_cm_s=config.speed_cm_s, gain_w=config.steer_gain,
-                                       tracking=config.tracking,
-                                       turn_limit_rad_s=config.turn_limit_rad_s)
-        self.behaviour = arena.Behaviour(params, n, seed=config.seed + 1,
+        self.behaviour = arena.Behaviour(config.behaviour_params(), n, seed=config.behaviour_seed,
                                          config=config.arena_config())
         self._still = np.zeros(n, bool)
 

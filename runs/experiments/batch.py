@@ -70,8 +70,10 @@ class Batch:
             raise ValueError(f"trials of one batch must share {', '.join(SHARED)}")
         # trials sharing vision (then behaviour) parameters next to each other, so that
         # each call serves consecutive rows; results come back in the configs' order
-        self.order = sorted(range(len(self.configs)), key=lambda k: self._sort_key(k))
+        params = [(c.vision_params(), c.behaviour_params()) for c in self.configs]
+        self.order = sorted(range(len(self.configs)), key=lambda k: tuple(map(repr, params[k])))
         trials = [self.configs[k] for k in self.order]
+        self._params = [params[k] for k in self.order]
         self.arena_configs = [c.arena_config() for c in trials]
         self.worlds = arena.Worlds(arena.World(a, seed=c.seed)
                                    for a, c in zip(self.arena_configs, trials))
@@ -91,20 +93,16 @@ class Batch:
             for a, c in zip(self.arena_configs, trials)])
         self._own = np.concatenate([np.arange(c.robots, dtype=np.int64) for c in trials])
         self._trials = trials
-        self.vision = _groups([c.vision_params() for c in trials], starts, self._vision_part)
-        self.control_groups = _groups([(c.behaviour_params(), c.vision_params()) for c in trials],
-                               starts, self._control_part)
+        self.vision = _groups([v for v, _ in self._params], starts, self._vision_part)
+        # runs of equal behaviour within runs of equal vision: each lies inside one vision call
+        self.control_groups = _groups(self._params, starts, self._control_part)
         self.explanations = [[] for _ in trials]
         self.frame = 0
         self.views = self.outs = self.wheels = self._onsets = None
 
-    def _sort_key(self, k):
-        c = self.configs[k]
-        return (repr(c.vision_params()), repr(c.behaviour_params()))
-
     def _vision_part(self, trials):
         c = self._trials[trials[0]]
-        params = c.vision_params()
+        params = self._params[trials[0]][0]
         n = sum(self._trials[k].robots for k in trials)
         vision = neural.VisionSystem(params, n, self.camera.height, self.camera.width)
         log = OnsetLog(n, c.fps, params.recognition.window_frames,
@@ -113,7 +111,7 @@ class Batch:
 
     def _control_part(self, trials):
         members = [self._trials[k] for k in trials]
-        return arena.Behaviour.of_trials(members[0].behaviour_params(),
+        return arena.Behaviour.of_trials(self._params[trials[0]][1],
                                          [c.robots for c in members],
                                          [c.behaviour_seed for c in members],
                                          config=self.arena_configs[trials[0]])
@@ -126,7 +124,7 @@ class Batch:
         starts, frame = self.worlds.starts, self.frame
         self.views = render.render_scenes(
             self.camera, poses, discs, self.walls, self._own, starts, starts,
-            shading=self.shading, noise_keys=[(s << 32) | frame for s in self.seeds],
+            shading=self.shading, noise_keys=[c.noise_key(frame) for c in self._trials],
             texture_seeds=self.seeds)
 
     def see(self) -> None:

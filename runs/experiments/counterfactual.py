@@ -11,10 +11,11 @@ the wall texture under the robot's own motion, or neither.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 import arena
-import render
 from runs.experiments.pipeline import Eye, Sight
 from runs.experiments.trial import TrialConfig
 
@@ -30,18 +31,16 @@ SCENES = ("recorded", "no_robots", "plain_walls", "neither")
 
 def _eyes(config: TrialConfig):
     """The trial's eye, and the same with plain walls (the texture's mean gray)."""
-    look = dict(texture=config.texture, texture_period_m=config.texture_period_m,
-                texture_seed=config.seed, wall_dark=config.wall_dark,
-                wall_light=config.wall_light)
+    look = config.shading()
     mean = 0.5 * (config.wall_dark + config.wall_light)
-    plain = {**look, "wall_dark": mean, "wall_light": mean}
+    plain = dataclasses.replace(look, wall_dark=mean, wall_light=mean)
     stage = config.arena_config()
     walls = arena.arena_walls(stage.width_m, stage.height_m)
     camera = config.camera()
-    return Eye(camera, walls, render.Shading(**look)), Eye(camera, walls, render.Shading(**plain))
+    return Eye(camera, walls, look), Eye(camera, walls, plain)
 
 
-def _views(eyes, poses, discs, robot, frame, seed):
+def _views(eyes, poses, discs, robot, key):
     """Robot ``robot``'s view of one frame in the four SCENES, (4, H, W).
 
     Every observer is rendered so that the robot keeps its own camera noise
@@ -53,7 +52,6 @@ def _views(eyes, poses, discs, robot, frame, seed):
     own_alone = np.full(n, -1, np.int64)
     own_alone[robot] = 0
     alone = np.ascontiguousarray(discs[robot:robot + 1])
-    key = (seed << 32) | frame
     return np.stack([eye.shared(poses, scene_discs, own, key)[robot]
                      for eye, scene_discs, own in ((textured, discs, own_all),
                                                    (textured, alone, own_alone),
@@ -85,8 +83,8 @@ def replay_onsets(config: TrialConfig, poses, onsets, frames_back=REPLAY_FRAMES,
             t = max(f - frames_back + 1 + k, 0)
             frame_poses = np.ascontiguousarray(poses[t], dtype=np.float64)
             discs[:, :2] = frame_poses[:, :2]
-            sight.views[j * 4:(j + 1) * 4] = _views(eyes, frame_poses, discs, robot, t,
-                                                    config.seed)
+            sight.views[j * 4:(j + 1) * 4] = _views(eyes, frame_poses, discs, robot,
+                                                    config.noise_key(t))
         out = sight.see()
         if k == frames_back - 1:
             fired[:] = out.collision.reshape(len(onsets), len(SCENES))
