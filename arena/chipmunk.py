@@ -11,7 +11,7 @@ import math
 
 from pymunk._chipmunk_cffi import lib as _lib
 
-__all__ = ["handles", "read_state", "run_substeps"]
+__all__ = ["handles", "pending", "read_state", "run_substeps"]
 
 
 def handles(bodies):
@@ -45,7 +45,7 @@ def run_substeps(space, drive, substeps, every, dt):
     set_w = _lib.cpBodySetAngularVelocity
     for _, control, _, omega in drive:
         set_w(control, omega)
-    if _pending(space):  # pymunk's own step does what is pending (the first frame)
+    if pending(space):  # pymunk's own step does what is pending (the first frame)
         _steer_and_step(drive, substeps, every, dt, lambda _, dt: space.step(dt), None)
         return
     space._locked = True  # as pymunk's step has it while Chipmunk runs the callbacks
@@ -67,7 +67,7 @@ def _steer_and_step(drive, substeps, every, dt, step, handle):
         step(handle, dt)
 
 
-def _pending(space):
+def pending(space):
     """Whether pymunk's Space.step has work of its own around Chipmunk's step:
     bodies to check, shapes to add or remove, post-step callbacks. Without any,
     that step is cpSpaceStep and some 2 us of Python, which the loop skips."""

@@ -9,7 +9,8 @@ import math
 
 import numpy as np
 
-from .chipmunk import handles, read_state, run_substeps
+from . import native
+from .chipmunk import handles, pending, read_state, run_substeps
 from .config import ArenaConfig
 from .contacts import ContactLog
 from .drive import wheels_to_twists
@@ -42,11 +43,10 @@ class World:
             cfg, self.walls, poses)
         self._body_c = handles(self._bodies)
         self._control_c = handles(self._controls)
+        self._native = native.Spaces([self._space], self._body_c, self._control_c, [0, n])
         self._substeps = (cfg.substeps, cfg.steer_every, cfg.substep_dt_s)
         self._log = log = ContactLog(n, robot_of, wall_of, cfg.contact_merge_frames)
         watch_contacts(self._space, log.begin, log.separate)
-        self._speed = [0.0] * n
-        self._omega = [0.0] * n
         self._twist = np.zeros((2, n))  # set_wheels' output: speed, omega
         self._state = np.empty((n, 6))
         read_state(self._body_c, self._state)
@@ -108,18 +108,21 @@ class World:
         if not wheels_to_twists(left, right, cfg.max_speed_m_s, cfg.wheel_base_m,
                                 twist[0], twist[1]):
             raise ValueError(f"wheel speeds must be finite, got {left!r} and {right!r}")
-        # pymunk takes Python floats body by body: convert once here
-        self._speed, self._omega = twist[0].tolist(), twist[1].tolist()
 
     def step(self):
         """Advance one frame (``config.substeps`` physics steps)."""
         log = self._log
         log.frame = self.frame + 1
-        drive = list(zip(self._body_c, self._control_c, self._speed, self._omega))
-        run_substeps(self._space, drive, *self._substeps)
-        self.frame += 1
         self._previous, self._state = self._state, self._previous
-        read_state(self._body_c, self._state)
+        if native.available() and not pending(self._space):
+            native.step_spaces(self._native, self._twist[0], self._twist[1], *self._substeps,
+                               self._state)
+        else:
+            speeds, omegas = self._twist[0].tolist(), self._twist[1].tolist()
+            run_substeps(self._space, list(zip(self._body_c, self._control_c, speeds, omegas)),
+                         *self._substeps)
+            read_state(self._body_c, self._state)
+        self.frame += 1
         log.end_frame(self.frame)
 
 

@@ -301,9 +301,12 @@ def test_head_on_at_top_speed_overlaps_less_than_3_mm_and_never_passes_through()
     assert 1e-3 < worst < 3e-3, f"robots overlapped by {worst * 1e3:.2f} mm"
 
 
-def test_stepping_chipmunk_directly_is_pymunks_space_step_bit_for_bit(monkeypatch):
-    """arena.chipmunk skips pymunk's Space.step wrapper when it has nothing to do."""
+def test_stepping_chipmunk_compiled_or_directly_is_pymunks_space_step_bit_for_bit(monkeypatch):
+    """arena.native steps Chipmunk from compiled code, arena.chipmunk from Python
+    without pymunk's Space.step wrapper when it has nothing to do: all three
+    give the same poses and contacts."""
     import arena.chipmunk as chipmunk
+    import arena.native as native
 
     def run(world):
         rng = np.random.default_rng(4)
@@ -314,8 +317,12 @@ def test_stepping_chipmunk_directly_is_pymunks_space_step_bit_for_bit(monkeypatc
             out.append(world.poses())
         return np.array(out), [tuple(e) for e in world.contacts]
 
+    assert native.available()  # the platforms the project runs on
+    compiled = run(arena.World(arena.ArenaConfig(n_robots=7), seed=2))
+    monkeypatch.setattr(native, "available", lambda: False)
     direct = run(arena.World(arena.ArenaConfig(n_robots=7), seed=2))
-    monkeypatch.setattr(chipmunk, "_pending", lambda space: True)
+    monkeypatch.setattr(chipmunk, "pending", lambda space: True)
     wrapped = run(arena.World(arena.ArenaConfig(n_robots=7), seed=2))
-    np.testing.assert_array_equal(direct[0], wrapped[0])
-    assert direct[1] == wrapped[1] and direct[1]
+    for other in (direct, wrapped):
+        np.testing.assert_array_equal(compiled[0], other[0])
+        assert compiled[1] == other[1] and compiled[1]

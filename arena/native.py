@@ -1,0 +1,232 @@
+"""A frame of Chipmunk for many spaces in one compiled call.
+
+The frame loop's work on the pymunk bodies is a few dozen C calls a world
+(steer every control body, step the space, read every robot back), and
+made one by one from Python each costs a cffi wrapper, a tuple and a
+conversion: more than Chipmunk's own work. Here numba makes the same calls
+with the same doubles in the same order, straight into the Chipmunk that
+pymunk loaded (its ``_chipmunk`` extension exports the C API); the
+collision callbacks still run in Python, through pymunk, as before.
+
+Chipmunk passes and returns ``cpVect`` (two doubles) by value. The
+declarations below give LLVM the shapes a C compiler gives it for that
+(two double arguments; a ``{double, double}`` result), which match the C
+convention on the 64-bit System V and ARM64 targets. :func:`available`
+checks the compiled calls against pymunk's own on a scratch body before
+the first use; anywhere they disagree (or on Windows, where such a
+``cpVect`` goes by reference) the frame loop keeps the Python path of
+:mod:`arena.chipmunk`, with the same results.
+"""
+
+import ctypes
+import functools
+import math
+import sys
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+__all__ = ["Spaces", "available", "step_spaces"]
+
+# the names the compiled code calls Chipmunk's functions by (see _register)
+_PREFIX = "synvis_chipmunk_"
+_FUNCTIONS = ("cpSpaceStep", "cpBodyGetAngle", "cpBodyGetAngularVelocity", "cpBodyGetPosition",
+              "cpBodyGetVelocity", "cpBodySetAngularVelocity", "cpBodySetVelocity")
+
+_DOUBLE = ir.DoubleType()
+_POINTER = ir.IntType(8).as_pointer()
+
+
+def _declared(builder, name, result, arguments):
+    return cgutils.get_or_insert_function(builder.module, ir.FunctionType(result, arguments),
+                                          _PREFIX + name)
+
+
+@intrinsic
+def _space_step(typingctx, space, dt):
+    def codegen(context, builder, signature, args):
+        function = _declared(builder, "cpSpaceStep", ir.VoidType(), [_POINTER, _DOUBLE])
+        builder.call(function, [builder.inttoptr(args[0], _POINTER), args[1]])
+        return context.get_dummy_value()
+
+    return types.none(types.uint64, types.float64), codegen
+
+
+def _scalar_getter(name):
+    @intrinsic
+    def getter(typingctx, body):
+        def codegen(context, builder, signature, args):
+            function = _declared(builder, name, _DOUBLE, [_POINTER])
+            return builder.call(function, [builder.inttoptr(args[0], _POINTER)])
+
+        return types.float64(types.uint64), codegen
+
+    return getter
+
+
+def _vector_getter(name):
+    @intrinsic
+    def getter(typingctx, body):
+        pair = types.UniTuple(types.float64, 2)
+
+        def codegen(context, builder, signature, args):
+            function = _declared(builder, name, ir.LiteralStructType([_DOUBLE, _DOUBLE]),
+                                 [_POINTER])
+            result = builder.call(function, [builder.inttoptr(args[0], _POINTER)])
+            return context.make_tuple(builder, pair, [builder.extract_value(result, 0),
+                                                      builder.extract_value(result, 1)])
+
+        return pair(types.uint64), codegen
+
+    return getter
+
+
+@intrinsic
+def _set_velocity(typingctx, body, vx, vy):
+    def codegen(context, builder, signature, args):
+        function = _declared(builder, "cpBodySetVelocity", ir.VoidType(),
+                             [_POINTER, _DOUBLE, _DOUBLE])
+        builder.call(function, [builder.inttoptr(args[0], _POINTER), args[1], args[2]])
+        return context.get_dummy_value()
+
+    return types.none(types.uint64, types.float64, types.float64), codegen
+
+
+@intrinsic
+def _set_angular_velocity(typingctx, body, omega):
+    def codegen(context, builder, signature, args):
+        function = _declared(builder, "cpBodySetAngularVelocity", ir.VoidType(),
+                             [_POINTER, _DOUBLE])
+        builder.call(function, [builder.inttoptr(args[0], _POINTER), args[1]])
+        return context.get_dummy_value()
+
+    return types.none(types.uint64, types.float64), codegen
+
+
+_get_angle = _scalar_getter("cpBodyGetAngle")
+_get_angular_velocity = _scalar_getter("cpBodyGetAngularVelocity")
+_get_position = _vector_getter("cpBodyGetPosition")
+_get_velocity = _vector_getter("cpBodyGetVelocity")
+
+
+@njit(cache=True)
+def _read(bodies, state):
+    # as arena.chipmunk.read_state: x, y, angle, vx, vy, omega
+    for i in range(bodies.shape[0]):
+        body = bodies[i]
+        x, y = _get_position(body)
+        vx, vy = _get_velocity(body)
+        state[i, 0] = x
+        state[i, 1] = y
+        state[i, 2] = _get_angle(body)
+        state[i, 3] = vx
+        state[i, 4] = vy
+        state[i, 5] = _get_angular_velocity(body)
+
+
+@njit(cache=True)
+def _step_spaces(spaces, starts, bodies, controls, speeds, omegas, substeps, every, dt, state):
+    # arena.chipmunk.run_substeps for each space in turn, then read_state: the
+    # same C calls with the same doubles, in the same order (no fastmath here:
+    # each product and sum rounds as Python's does)
+    ahead = 0.5 * every * dt
+    for s in range(spaces.shape[0]):
+        first, stop = starts[s], starts[s + 1]
+        for i in range(first, stop):
+            _set_angular_velocity(controls[i], omegas[i])
+        for k in range(substeps):
+            if k % every == 0:
+                for i in range(first, stop):
+                    heading = _get_angle(bodies[i]) + omegas[i] * ahead
+                    _set_velocity(controls[i], speeds[i] * math.cos(heading),
+                                  speeds[i] * math.sin(heading))
+            _space_step(spaces[s], dt)
+    _read(bodies, state)
+
+
+def _addresses(handles):
+    """(n,) uint64 addresses of cffi Chipmunk handles."""
+    from pymunk._chipmunk_cffi import ffi
+
+    return np.array([int(ffi.cast("uintptr_t", h)) for h in handles], dtype=np.uint64)
+
+
+class Spaces:
+    """pymunk spaces and their robots as :func:`step_spaces` takes them: space
+    s drives robots ``starts[s]:starts[s + 1]`` of ``bodies`` and ``controls``
+    (Chipmunk handles, arena.chipmunk.handles, the spaces' robots in order)."""
+
+    def __init__(self, spaces, bodies, controls, starts):
+        self.spaces = list(spaces)
+        self._spaces = _addresses([space._space for space in self.spaces])
+        self._bodies = _addresses(bodies)
+        self._controls = _addresses(controls)
+        self._starts = np.ascontiguousarray(starts, dtype=np.int64)
+
+
+def step_spaces(spaces, speeds, omegas, substeps, every, dt, state):
+    """Step each of ``spaces`` (a :class:`Spaces`) ``substeps`` times by ``dt``
+    as :func:`arena.chipmunk.run_substeps` does, its robots at ``speeds`` and
+    ``omegas`` ((n,) float64 each), then fill ``state`` (n, 6) as
+    :func:`arena.chipmunk.read_state`. Only where :func:`available`; the
+    spaces are locked as pymunk locks a space it steps."""
+    for space in spaces.spaces:
+        space._locked = True
+    try:
+        _step_spaces(spaces._spaces, spaces._starts, spaces._bodies, spaces._controls, speeds,
+                     omegas, int(substeps), int(every), float(dt), state)
+    finally:
+        for space in spaces.spaces:
+            space._locked = False
+
+
+def _register():
+    """Give the compiled code the addresses of pymunk's Chipmunk functions."""
+    import llvmlite.binding as llvm
+    from pymunk import _chipmunk
+
+    library = ctypes.CDLL(_chipmunk.__file__)
+    for name in _FUNCTIONS:
+        llvm.add_symbol(_PREFIX + name, ctypes.cast(getattr(library, name), ctypes.c_void_p).value)
+
+
+@functools.cache
+def available() -> bool:
+    """Whether :func:`step_spaces` may be used in this process: the platform
+    passes ``cpVect`` as declared, and the compiled calls read and write a
+    scratch body exactly as pymunk's do."""
+    if sys.platform == "win32" or sys.maxsize < 2**62:
+        return False
+    try:
+        _register()
+        return _agrees()
+    except (OSError, AttributeError, ImportError):
+        return False
+
+
+def _agrees():
+    import pymunk
+    from pymunk._chipmunk_cffi import lib
+
+    space = pymunk.Space()
+    body = pymunk.Body(1.0, 1.0)
+    control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    body.position, body.velocity, body.angle = (0.125, -3.5), (1.25, 0.0625), 0.75
+    body.angular_velocity = -2.5
+    space.add(body, control)
+    handles = _addresses([body._body])
+    state = np.zeros((1, 6))
+    _read(handles, state)
+    expected = [0.125, -3.5, 0.75, 1.25, 0.0625, -2.5]
+    if state[0].tolist() != expected:
+        return False
+    speeds, omegas = np.array([0.5]), np.array([1.5])
+    _step_spaces(_addresses([space._space]), np.array([0, 1], dtype=np.int64), handles,
+                 _addresses([control._body]), speeds, omegas, 1, 1, 0.0, state)
+    heading = lib.cpBodyGetAngle(body._body) + 1.5 * 0.0
+    velocity = lib.cpBodyGetVelocity(control._body)
+    return (velocity.x, velocity.y) == (0.5 * math.cos(heading), 0.5 * math.sin(heading)) \
+        and lib.cpBodyGetAngularVelocity(control._body) == 1.5
