@@ -218,7 +218,7 @@ class EventRecorder:
     def update_from(self, world, avoid_onset, reflex_onset):
         """:meth:`update` from the controller's (n,) onset flags of this frame
         (``Behaviour.avoid_onset`` and ``.reflex_onset``, or their rows of
-        a controller that steps several trials)."""
+        a controller that steps several trials); both None: no onset this frame."""
         frame = world.frame
         if self._frame is None:
             self._seen = sum(1 for e in world.contacts if e.start_frame < frame)
@@ -229,7 +229,7 @@ class EventRecorder:
             )
         self._frame = frame
         new = []
-        if avoid_onset.any() or reflex_onset.any():
+        if avoid_onset is not None and (avoid_onset.any() or reflex_onset.any()):
             self._avoidances(world, avoid_onset, reflex_onset, max(frame - 1, 0), new)
         contacts = world.contacts
         if len(contacts) > self._seen:

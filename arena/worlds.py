@@ -9,6 +9,8 @@ for all of them.
 
 import numpy as np
 
+from . import native
+from .chipmunk import pending
 from .drive import wheels_to_twists
 from .world import World, _poses_of
 
@@ -38,8 +40,22 @@ class Worlds:
         self.n_robots = int(self.starts[-1])
         self._stuck_after = np.concatenate([np.full(w.n_robots, w.config.stuck_after_frames)
                                             for w in self.worlds])
+        # each world's contact clocks are its rows of one array, which stuck() reads at once
+        self._contact_frames = np.concatenate([w._log.contact_frames for w in self.worlds])
         self._top, self._base = first.max_speed_m_s, first.wheel_base_m
         self._twist = np.zeros((2, self.n_robots))
+        starts = self.starts.tolist()
+        for k, world in enumerate(self.worlds):
+            # each world drives from its rows of the one twist set_wheels computes
+            world._twist = self._twist[:, starts[k]:starts[k + 1]]
+            world._log.contact_frames = self._contact_frames[starts[k]:starts[k + 1]]
+        self._native = native.Spaces([w._space for w in self.worlds],
+                                     [h for w in self.worlds for h in w._body_c],
+                                     [h for w in self.worlds for h in w._control_c], self.starts)
+        # one call steps every space where they all take the same substeps
+        substeps = {(w.config.substeps, w.config.steer_every, w.config.substep_dt_s)
+                    for w in self.worlds}
+        self._substeps = substeps.pop() if len(substeps) == 1 else None
         self._state = np.concatenate([w._state for w in self.worlds])
         self._previous = self._state.copy()
 
@@ -49,8 +65,7 @@ class Worlds:
 
     def stuck(self):
         """(N,) :meth:`arena.World.stuck` of every world, stacked."""
-        frames = np.concatenate([w._log.contact_frames for w in self.worlds])
-        return frames > self._stuck_after
+        return self._contact_frames > self._stuck_after
 
     def set_wheels(self, left_m_s, right_m_s):
         """:meth:`arena.World.set_wheels` of every world from (N,) arrays."""
@@ -63,18 +78,29 @@ class Worlds:
         twist = self._twist
         if not wheels_to_twists(left, right, self._top, self._base, twist[0], twist[1]):
             raise ValueError("wheel speeds must be finite")
-        speeds, omegas = twist[0].tolist(), twist[1].tolist()
-        starts = self.starts.tolist()
-        for k, world in enumerate(self.worlds):
-            a, b = starts[k], starts[k + 1]
-            world._speed, world._omega = speeds[a:b], omegas[a:b]
 
     def step(self):
-        """:meth:`arena.World.step` of every world."""
-        for world in self.worlds:
-            world.step()
+        """:meth:`arena.World.step` of every world: in one compiled call where
+        arena.native serves and no space has work of pymunk's own pending."""
+        worlds = self.worlds
         self._previous = self._state
-        self._state = np.concatenate([w._state for w in self.worlds])
+        if (self._substeps is None or not native.available()
+                or any(pending(w._space) for w in worlds)):
+            for world in worlds:
+                world.step()
+            self._state = np.concatenate([w._state for w in worlds])
+            return
+        for world in worlds:
+            world._log.frame = world.frame + 1
+        state = np.empty_like(self._previous)
+        twist = self._twist
+        native.step_spaces(self._native, twist[0], twist[1], *self._substeps, state)
+        self._state = state
+        starts = self.starts.tolist()
+        for k, world in enumerate(worlds):
+            world._previous, world._state = world._state, state[starts[k]:starts[k + 1]]
+            world.frame += 1
+            world._log.end_frame(world.frame)
 
 
 def _drive_of(cfg):

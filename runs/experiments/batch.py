@@ -29,6 +29,9 @@ from runs.experiments.trial_config import TrialConfig
 
 __all__ = ["Batch", "batch_key", "run_batch"]
 
+# a Python int as the renderer's 64-bit key (render.hashing.as_key)
+_KEY_MASK = (1 << 64) - 1
+
 #: What trials stepped together must share: the frame count, and what one
 #: render call takes for all of them (the camera and the arena's look but
 #: for its texture seed). Everything else (model, robots, speed, seed,
@@ -87,6 +90,9 @@ class Batch:
             if not np.array_equal(world.walls, self.walls):
                 raise ValueError("trials of one batch must share the arena's walls")
         self.seeds = [c.seed for c in trials]
+        self._texture_seeds = np.array([seed & _KEY_MASK for seed in self.seeds], np.uint64)
+        # TrialConfig.noise_key(frame) is (seed << 32) | frame, frames below 2**32: as keys
+        self._noise_keys = np.array([c.noise_key(0) & _KEY_MASK for c in trials], np.uint64)
         self._bodies = np.concatenate([
             np.column_stack([np.zeros((c.robots, 2)), np.full(c.robots, a.robot_radius_m),
                              np.full(c.robots, c.robot_gray)])
@@ -121,11 +127,11 @@ class Batch:
         poses = self.worlds.poses()
         discs = self._bodies.copy()
         discs[:, :2] = poses[:, :2]
-        starts, frame = self.worlds.starts, self.frame
+        starts = self.worlds.starts
         self.views = render.render_scenes(
             self.camera, poses, discs, self.walls, self._own, starts, starts,
-            shading=self.shading, noise_keys=[c.noise_key(frame) for c in self._trials],
-            texture_seeds=self.seeds)
+            shading=self.shading, noise_keys=self._noise_keys | np.uint64(self.frame),
+            texture_seeds=self._texture_seeds)
 
     def see(self) -> None:
         """The vision systems: one call for each run of trials sharing vision parameters."""
@@ -135,18 +141,26 @@ class Batch:
     def control(self) -> None:
         """Behaviours to wheel speeds: one call a run of trials sharing behaviour parameters."""
         outs = self.outs
-        pattern = np.concatenate([o.pattern for o in outs])
-        collision = np.concatenate([o.collision for o in outs])
-        turning = np.concatenate([o.turning for o in outs])
+        pattern, collision, turning = (
+            (outs[0].pattern, outs[0].collision, outs[0].turning) if len(outs) == 1 else
+            (np.concatenate([o.pattern for o in outs]), np.concatenate([o.collision for o in outs]),
+             np.concatenate([o.turning for o in outs])))
         stuck = self.worlds.stuck()
-        n = self.worlds.n_robots
-        left, right = np.empty(n), np.empty(n)
-        state, avoid, reflex = (np.empty(n, np.int64), np.empty(n, bool), np.empty(n, bool))
-        for group in self.control_groups:
-            a, b, ctrl = group.start, group.stop, group.part
-            left[a:b], right[a:b] = ctrl.step(pattern[a:b], collision[a:b], turning[a:b],
-                                              stuck[a:b])
-            state[a:b], avoid[a:b], reflex[a:b] = ctrl.state, ctrl.avoid_onset, ctrl.reflex_onset
+        groups = self.control_groups
+        if len(groups) == 1:
+            ctrl = groups[0].part
+            left, right = ctrl.step(pattern, collision, turning, stuck)
+            state, avoid, reflex = ctrl.state, ctrl.avoid_onset, ctrl.reflex_onset
+        else:
+            n = self.worlds.n_robots
+            left, right = np.empty(n), np.empty(n)
+            state, avoid, reflex = (np.empty(n, np.int64), np.empty(n, bool), np.empty(n, bool))
+            for group in groups:
+                a, b, ctrl = group.start, group.stop, group.part
+                left[a:b], right[a:b] = ctrl.step(pattern[a:b], collision[a:b], turning[a:b],
+                                                  stuck[a:b])
+                state[a:b], avoid[a:b], reflex[a:b] = (ctrl.state, ctrl.avoid_onset,
+                                                       ctrl.reflex_onset)
         self.worlds.set_wheels(left, right)
         self.wheels = (left, right)  # m/s; an environment may replace some and set them again
         for group, out in zip(self.vision, outs):
@@ -160,10 +174,17 @@ class Batch:
     def count(self) -> None:
         """Every trial's ground-truth events of this frame; closes the frame."""
         avoid, reflex = self._onsets
-        starts = self.worlds.starts.tolist()
+        starts = self.worlds.starts
+        onset = np.flatnonzero(avoid | reflex)
+        # the trials with an onset this frame; the others only look for new contacts
+        flagged = set((np.searchsorted(starts, onset, side="right") - 1).tolist())
         for k, (world, recorder) in enumerate(zip(self.worlds.worlds, self.recorders)):
-            a, b = starts[k], starts[k + 1]
-            for event in recorder.update_from(world, avoid[a:b], reflex[a:b]):
+            if k in flagged:
+                a, b = int(starts[k]), int(starts[k + 1])
+                events = recorder.update_from(world, avoid[a:b], reflex[a:b])
+            else:
+                events = recorder.update_from(world, None, None)
+            for event in events:
                 self.explanations[k].append(self._explain(k, event, world)
                                             if event.event == "avoid" else None)
         self.frame += 1
