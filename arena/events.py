@@ -114,27 +114,49 @@ def wall_travel(pose, walls, radius):
 def classify_avoidance(robot, poses, velocities, walls, config, rules):
     """Cause of a vision avoidance of ``robot`` at these poses (n, 3) and
     velocities (n, 3): -> (cause, other)."""
-    seen, dist = robots_in_view(robot, poses, config)
-    seen &= dist <= rules.view_range_m
-    if seen.any():
-        p = poses[:, :2] - poses[robot, :2]
-        u = velocities[:, :2] - velocities[robot, :2]
-        uu = np.einsum("ij,ij->i", u, u)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(uu > 0, -np.einsum("ij,ij->i", p, u) / uu, 0.0)
-        t = np.clip(t, 0.0, rules.horizon_s)
-        closest = np.hypot(p[:, 0] + u[:, 0] * t, p[:, 1] + u[:, 1] * t)
-        looming = seen & (closest <= 2 * config.robot_radius_m + rules.contact_margin_m)
-        if looming.any():
-            soonest = np.where(looming, t, np.inf)
-            return ALR, int(np.argmin(soonest))
-    travel = wall_travel(poses[robot], walls, config.robot_radius_m)
-    wall = int(np.argmin(travel))
-    if travel[wall] <= rules.wall_ahead_m:
-        return AP, wall
-    if seen.any():
-        return ATR, int(np.argmin(np.where(seen, dist, np.inf)))
-    return AN, -1
+    return _Approach(robot, poses, velocities, walls, config).cause(rules)
+
+
+class _Approach:
+    """What :func:`classify_avoidance` reads of the poses, whatever the rules:
+    computed once for every rule set an onset is labelled under."""
+
+    def __init__(self, robot, poses, velocities, walls, config):
+        self.robot, self.poses, self.walls, self.config = robot, poses, walls, config
+        self.in_view, self.dist = robots_in_view(robot, poses, config)
+        self._travel = None
+        if self.in_view.any():
+            p = poses[:, :2] - poses[robot, :2]
+            u = velocities[:, :2] - velocities[robot, :2]
+            uu = np.einsum("ij,ij->i", u, u)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                self.t = np.where(uu > 0, -np.einsum("ij,ij->i", p, u) / uu, 0.0)
+            self.p, self.u = p, u
+
+    def travel(self):
+        if self._travel is None:
+            self._travel = wall_travel(self.poses[self.robot], self.walls,
+                                       self.config.robot_radius_m)
+        return self._travel
+
+    def cause(self, rules):
+        config = self.config
+        seen = self.in_view & (self.dist <= rules.view_range_m)
+        if seen.any():
+            p, u = self.p, self.u
+            t = np.clip(self.t, 0.0, rules.horizon_s)
+            closest = np.hypot(p[:, 0] + u[:, 0] * t, p[:, 1] + u[:, 1] * t)
+            looming = seen & (closest <= 2 * config.robot_radius_m + rules.contact_margin_m)
+            if looming.any():
+                soonest = np.where(looming, t, np.inf)
+                return ALR, int(np.argmin(soonest))
+        travel = self.travel()
+        wall = int(np.argmin(travel))
+        if travel[wall] <= rules.wall_ahead_m:
+            return AP, wall
+        if seen.any():
+            return ATR, int(np.argmin(np.where(seen, self.dist, np.inf)))
+        return AN, -1
 
 
 def _wall_in_view(pose, wall, config, rules):
@@ -249,9 +271,9 @@ class EventRecorder:
             poses, vel = world.previous_poses(), world.previous_velocities()
             cfg = self.config
             for r in onsets:
-                cause, other = classify_avoidance(r, poses, vel, world.walls, cfg, self.rules)
-                alt = {name: classify_avoidance(r, poses, vel, world.walls, cfg, rules)
-                       for name, rules in self.alternatives.items()}
+                approach = _Approach(r, poses, vel, world.walls, cfg)
+                cause, other = approach.cause(self.rules)
+                alt = {name: approach.cause(rules) for name, rules in self.alternatives.items()}
                 self._add(new, Event(frame, r, "avoid", cause, other), alt)
 
     def _contacts(self, world, episodes, new):
