@@ -45,6 +45,8 @@ class VisionOutput(NamedTuple):
 _KERNEL_COEFFICIENTS: dict[int, tuple[VisionParams, tuple]] = {}
 _REMEMBERED = 64
 
+_F64, _I64, _BOOL = np.dtype(np.float64), np.dtype(np.int64), np.dtype(np.bool_)
+
 # The layers argument when no robot is recorded: never written.
 _NO_LAYERS = np.zeros((len(kernels.LAYER_NAMES), 1, 1), np.float32)
 
@@ -176,3 +178,25 @@ class VisionSystem:
         """Advance one frame. ``record``: a robot index whose layer maps to return."""
         self.state, output = step(self.params, self.state, frames, record)
         return output
+
+    def step_into(self, frames, potentials, spikes, pattern, collision) -> None:
+        """:meth:`step` with the outputs written into the caller's arrays:
+        potentials (n, 4) float64, spikes (n, 4) int64, pattern (n,) int64,
+        collision (n,) bool, C-contiguous (rows of larger arrays will do);
+        TR' is ``state.turning``. For a loop that gathers many systems' outputs
+        in one place; frames (n, H, W) uint8, C-contiguous."""
+        frames = _checked_frames(frames, self.state.luminance.shape)
+        for name, array, dtype in (("potentials", potentials, _F64), ("spikes", spikes, _I64),
+                                   ("pattern", pattern, _I64), ("collision", collision, _BOOL)):
+            # another dtype would make numba compile the kernel afresh, not fail
+            if not (isinstance(array, np.ndarray) and array.dtype == dtype
+                    and array.flags.c_contiguous):
+                raise ValueError(f"{name} must be a C-contiguous {dtype} array")
+        try:
+            kernels.vision_step(_kernel_coefficients(self.params), self.state[:],
+                                _kernel_scratch(self.height, self.width), frames, -1, _NO_LAYERS,
+                                potentials, spikes, pattern, collision)
+        except ValueError:
+            raise ValueError(f"the outputs must fit {self.n_robots} robots: potentials and "
+                             f"spikes ({self.n_robots}, 4), pattern and collision "
+                             f"({self.n_robots},)") from None

@@ -134,17 +134,23 @@ class Batch:
             texture_seeds=self._texture_seeds)
 
     def see(self) -> None:
-        """The vision systems: one call for each run of trials sharing vision parameters."""
-        views = self.views
-        self.outs = [group.part[0].step(views[group.start:group.stop]) for group in self.vision]
+        """The vision systems: one call for each run of trials sharing vision
+        parameters, their outputs gathered in one neural.VisionOutput (``outs``)."""
+        views, n = self.views, self.worlds.n_robots
+        potentials, spikes = np.empty((n, 4)), np.empty((n, 4), np.int64)
+        pattern, collision = np.empty(n, np.int64), np.empty(n, np.bool_)
+        turning = np.empty(n)
+        for group in self.vision:
+            a, b, vision = group.start, group.stop, group.part[0]
+            vision.step_into(views[a:b], potentials[a:b], spikes[a:b], pattern[a:b],
+                             collision[a:b])
+            turning[a:b] = vision.state.turning
+        self.outs = neural.VisionOutput(potentials, spikes, pattern, collision, turning)
 
     def control(self) -> None:
         """Behaviours to wheel speeds: one call a run of trials sharing behaviour parameters."""
-        outs = self.outs
-        pattern, collision, turning = (
-            (outs[0].pattern, outs[0].collision, outs[0].turning) if len(outs) == 1 else
-            (np.concatenate([o.pattern for o in outs]), np.concatenate([o.collision for o in outs]),
-             np.concatenate([o.turning for o in outs])))
+        out = self.outs
+        pattern, collision, turning = out.pattern, out.collision, out.turning
         stuck = self.worlds.stuck()
         groups = self.control_groups
         if len(groups) == 1:
@@ -163,9 +169,10 @@ class Batch:
                                                        ctrl.reflex_onset)
         self.worlds.set_wheels(left, right)
         self.wheels = (left, right)  # m/s; an environment may replace some and set them again
-        for group, out in zip(self.vision, outs):
+        for group in self.vision:
             a, b = group.start, group.stop
-            group.part[1].push(out, state[a:b], left[a:b], right[a:b])
+            group.part[1].push(out.spikes[a:b], out.pattern[a:b], state[a:b], left[a:b],
+                               right[a:b])
         self._onsets = (avoid, reflex)
 
     def physics(self) -> None:

@@ -46,11 +46,12 @@ class OnsetLog:
         self.yaw = np.zeros((d, n_robots))
         self.frames = 0
 
-    def push(self, out: neural.VisionOutput, state, left, right) -> None:
-        """One frame's vision output, behaviour state and wheel speeds (m/s)."""
+    def push(self, spikes, pattern, state, left, right) -> None:
+        """One frame's spikes (n, 4) and switch patterns (n,) (neural.VisionOutput),
+        behaviour states and wheel speeds (m/s)."""
         k = self.frames % self.depth
-        self.spikes[k] = out.spikes
-        self.pattern[k] = out.pattern
+        self.spikes[k] = spikes
+        self.pattern[k] = pattern
         self.state[k] = state
         self.yaw[k] = (np.asarray(right) - np.asarray(left)) / self.base
         self.frames += 1

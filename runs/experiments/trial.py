@@ -122,7 +122,7 @@ class Trial:
         out = self.out
         left, right = self.ctrl.step(out.pattern, out.collision, out.turning, self.world.stuck())
         self.world.set_wheels(left, right)
-        self.onsets.push(out, self.ctrl.state, left, right)
+        self.onsets.push(out.spikes, out.pattern, self.ctrl.state, left, right)
 
     def physics(self) -> None:
         self.world.step()
