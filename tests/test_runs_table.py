@@ -122,11 +122,21 @@ def test_batches_share_a_render_call_hold_every_trial_once_and_balance_the_worke
     assert all(1 <= len(b) <= 8 for b in batches)
     assert [odd] in batches
     table = [b for b in batches if b != [odd]]
-    assert len(table) % 2 == 0 and len(table) >= 8  # 60 / 8 -> 8, at least two a worker
+    assert len(table) == 8  # 60 / 8 -> 8, a multiple of the workers
     loads = [sum(c.robots for c in b) for b in table]
     assert max(loads) - min(loads) <= 7  # within one 7-robot trial
+    # few vision and controller calls a frame: at most two runs of (model, speed) a batch
+    assert max(len({(c.model, c.speed_cm_s) for c in b}) for b in table) <= 2
+    # taken costliest first by whichever worker is free, the two finish together
+    for seeds in (1, 10):
+        work = [0, 0]
+        for batch in plan_batches(table_configs(60.0, seeds), workers=2):
+            work[work.index(min(work))] += sum(c.robots for c in batch)
+        assert abs(work[0] - work[1]) <= 7, (seeds, work)
+    one = plan_batches(table_configs(60.0, 1), workers=2)
+    assert sorted(len(b) for b in one) == [6, 6]  # 12 trials: one batch a worker
     few = plan_batches(configs[:3], workers=2)
-    assert sorted(len(b) for b in few) == [1, 1, 1]  # fewer trials than 2 a worker: one a batch
+    assert sorted(len(b) for b in few) == [1, 2]
 
 
 def test_batched_workers_give_each_trial_its_summary_alone(tmp_path):

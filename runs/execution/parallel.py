@@ -3,8 +3,9 @@
 The same trial function runs on either executor; a trial's result depends
 only on its config, so the results are identical wherever it ran. Workers
 get batches: trials that can share a render call (runs.experiments.batch)
-run in lockstep, a few a batch, balanced by their robot-frames, with at
-least two batches a worker where there are trials enough. Each finished
+run in lockstep, up to eight a batch, as few batches as make a multiple of
+the workers, each an equal share of the robot-frames (plan_batches); the
+workers report their frames as they go (runs.execution.relay). Each finished
 trial is written atomically to ``OUT/trials/<key>.json`` the moment its
 batch arrives, and ``resume`` skips trials whose file is there, so an
 interrupted experiment loses only the batches still running.
@@ -23,6 +24,7 @@ from runs.errors import UserError
 from runs.execution.outputs import write_json_atomic
 from runs.execution.progress import announce_compile
 from runs.execution.progress import bar as progress_bar
+from runs.execution.relay import batch_progress, reporter
 from runs.execution.stopping import Interrupted, stop_workers, worker_init
 from runs.experiments.batch import batch_key, run_batch
 from runs.experiments.trial import TrialConfig, run_trial
@@ -46,10 +48,13 @@ def run_one(config: dict) -> dict:
     return _summary_of(run_trial(TrialConfig.from_dict(config)))
 
 
-def run_many(configs: list[dict]) -> list[dict]:
+def run_many(configs: list[dict], report=None, index: int = 0) -> list[dict]:
     """The unit of work sent to a worker: a batch of config dicts (sharing
-    runs.experiments.batch.batch_key) run in lockstep -> their summaries, in order."""
-    return [_summary_of(r) for r in run_batch([TrialConfig.from_dict(c) for c in configs])]
+    runs.experiments.batch.batch_key) run in lockstep -> their summaries, in
+    order. ``report``: a queue for (index, frames stepped) every few simulated
+    seconds (runs.execution.relay)."""
+    batch = [TrialConfig.from_dict(c) for c in configs]
+    return [_summary_of(r) for r in run_batch(batch, progress=reporter(report, index))]
 
 
 def _cost(config: TrialConfig) -> int:
@@ -59,24 +64,37 @@ def _cost(config: TrialConfig) -> int:
 def plan_batches(configs, workers: int, largest: int = BATCH_TRIALS) -> list[list[TrialConfig]]:
     """Batches of ``configs`` for ``workers`` workers, the costliest first.
 
-    Trials that can share a batch (batch_key) are dealt, costliest first, to
-    the batch with the least robot-frames so far; there are as many batches
-    as it takes to hold ``largest`` trials at most, and at least two a worker
-    (as the trials allow), so that the workers finish together."""
+    Trials that can share a batch (batch_key) are dealt in the order of their
+    vision and behaviour parameters, so that a batch holds few of each (one
+    vision call and one controller call serve each run of equal ones), into
+    consecutive batches of an equal share of the robot-frames: as many as it
+    takes to hold ``largest`` trials at most, rounded up to a multiple of the
+    workers, so that they finish together, and so large that Python's share
+    of a frame is spread over many robots."""
     by_key: dict[tuple, list[TrialConfig]] = {}
     for config in configs:
         by_key.setdefault(batch_key(config), []).append(config)
     batches = []
     for group in by_key.values():
-        count = min(len(group), max(-(-len(group) // largest), 2 * workers))
-        bins: list[list[TrialConfig]] = [[] for _ in range(count)]
-        load = [0] * count
-        for config in sorted(group, key=lambda c: -_cost(c)):
-            k = min(range(count), key=lambda b: (len(bins[b]) >= largest, load[b]))
-            bins[k].append(config)
-            load[k] += _cost(config)
+        count = max(-(-len(group) // largest), workers)
+        count = min(len(group), -(-count // workers) * workers)
+        total = sum(_cost(c) for c in group)
+        bins: list[list[TrialConfig]] = [[]]
+        done = 0
+        for config in sorted(group, key=lambda c: (_params_key(c), -_cost(c))):
+            cost = _cost(config)
+            # a new batch when this one holds its share, or holds ``largest``
+            if bins[-1] and (len(bins[-1]) >= largest
+                             or done + cost / 2 > total * len(bins) / count):
+                bins.append([])
+            bins[-1].append(config)
+            done += cost
         batches += bins
     return sorted(batches, key=lambda b: -sum(_cost(c) for c in b))
+
+
+def _params_key(config: TrialConfig) -> str:
+    return repr((config.vision_params(), config.behaviour_params()))
 
 
 def trial_path(out_dir, config: TrialConfig) -> pathlib.Path:
@@ -190,20 +208,22 @@ def run_trials(configs, out_dir, workers=None, scheduler=None, resume=False) -> 
         bar.update(len(configs) - len(todo))  # duplicates count as done
         if todo:
             announce_compile()
-            with executor(workers, scheduler) as pool:
-                # longest first, so that no worker is left with a long batch at the end
-                batches = plan_batches(todo, _worker_count(workers, scheduler))
-                futures = {pool.submit(run_many, [c.to_dict() for c in batch]): batch
-                           for batch in batches}
+            # longest first, so that no worker is left with a long batch at the end
+            batches = plan_batches(todo, _worker_count(workers, scheduler))
+            with executor(workers, scheduler) as pool, \
+                    batch_progress(bar, batches, local=not scheduler) as progress:
+                futures = {pool.submit(run_many, [c.to_dict() for c in batch], progress.queue,
+                                       k): k for k, batch in enumerate(batches)}
                 try:
                     for future in cf.as_completed(futures):
-                        for config, summary in zip(futures[future], future.result()):
+                        k = futures[future]
+                        for config, summary in zip(batches[k], future.result()):
                             write_json_atomic(trial_path(out_dir, config), summary)
                             results[config.key] = summary
-                            bar.update(1)
                             if bar.disable:
                                 print(f"[{len(results)}/{len(configs)}] {_line(summary)}",
                                       file=sys.stderr, flush=True)
+                        progress.finished(k)
                 except Interrupted as stop:
                     raise stop.with_message(
                         f"interrupted after {len(results)} of {len(configs)} trials; "
