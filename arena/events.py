@@ -65,6 +65,7 @@ __all__ = [
     "COUNT_KEYS",
     "EventRules",
     "Event",
+    "Observed",
     "EventRecorder",
     "classify_avoidance",
     "classify_contact",
@@ -83,6 +84,21 @@ HWR = "HwR"  # hit by a robot from outside its view
 HWP = "HwP"  # pushed or swept into a wall outside its view
 REFLEX = "reflex"  # stuck-reflex turn
 COUNT_KEYS = (CWR, CWP, ALR, ATR, AP, AN, HWR, HWP, REFLEX)
+
+
+class Observed(NamedTuple):
+    """One frame's raw events (:meth:`EventRecorder.observe`): the robots whose
+    avoidance or reflex turn started, the contact episodes begun since the
+    last frame, and the world's poses (n, 3), velocities (n, 3) and walls
+    of the frame before."""
+
+    frame: int
+    avoid: list
+    reflex: list
+    episodes: list
+    poses_before: np.ndarray
+    velocities_before: np.ndarray
+    walls: np.ndarray
 
 
 class Event(NamedTuple):
@@ -241,6 +257,14 @@ class EventRecorder:
         """:meth:`update` from the controller's (n,) onset flags of this frame
         (``Behaviour.avoid_onset`` and ``.reflex_onset``, or their rows of
         a controller that steps several trials); both None: no onset this frame."""
+        observed = self.observe(world, avoid_onset, reflex_onset)
+        return [] if observed is None else self.record(observed)
+
+    def observe(self, world, avoid_onset, reflex_onset):
+        """The first half of :meth:`update_from`: this frame's onsets and new
+        contact episodes with the poses and velocities of the frame before,
+        or None when there are none. :meth:`record` labels and counts them,
+        then or later (a batch of trials labels its frames' events in bursts)."""
         frame = world.frame
         if self._frame is None:
             self._seen = sum(1 for e in world.contacts if e.start_frame < frame)
@@ -250,35 +274,42 @@ class EventRecorder:
                 f"{self._frame}, now {frame}"
             )
         self._frame = frame
-        new = []
-        if avoid_onset is not None and (avoid_onset.any() or reflex_onset.any()):
-            self._avoidances(world, avoid_onset, reflex_onset, max(frame - 1, 0), new)
+        onsets = avoid_onset is not None and (avoid_onset.any() or reflex_onset.any())
         contacts = world.contacts
-        if len(contacts) > self._seen:
-            self._contacts(world, contacts[self._seen :], new)
-            self._seen = len(contacts)
+        if not onsets and len(contacts) <= self._seen:
+            return None
+        episodes = contacts[self._seen:]
+        self._seen = len(contacts)
+        return Observed(frame, np.flatnonzero(avoid_onset).tolist() if onsets else [],
+                        np.flatnonzero(reflex_onset).tolist() if onsets else [], episodes,
+                        world.previous_poses(), world.previous_velocities(), world.walls)
+
+    def record(self, observed):
+        """Label and count what :meth:`observe` saw; -> the list of new :class:`Event`."""
+        new = []
+        if observed.avoid or observed.reflex:
+            self._avoidances(observed, max(observed.frame - 1, 0), new)
+        if observed.episodes:
+            self._contacts(observed, new)
         if new:
             self.events.extend(new)
         return new
 
-    def _avoidances(self, world, avoid_onset, reflex_onset, frame, new):
-        for r in np.flatnonzero(reflex_onset).tolist():
+    def _avoidances(self, observed, frame, new):
+        for r in observed.reflex:
             self._add(new, Event(frame, r, "reflex", REFLEX, -1),
                       {name: (REFLEX, -1) for name in self.alternatives})
-        onsets = np.flatnonzero(avoid_onset).tolist()
-        if onsets:
-            # decided on the frame before the step that just ran
-            poses, vel = world.previous_poses(), world.previous_velocities()
-            cfg = self.config
-            for r in onsets:
-                approach = _Approach(r, poses, vel, world.walls, cfg)
-                cause, other = approach.cause(self.rules)
-                alt = {name: approach.cause(rules) for name, rules in self.alternatives.items()}
-                self._add(new, Event(frame, r, "avoid", cause, other), alt)
+        # decided on the frame before the step that just ran
+        poses, vel, cfg = observed.poses_before, observed.velocities_before, self.config
+        for r in observed.avoid:
+            approach = _Approach(r, poses, vel, observed.walls, cfg)
+            cause, other = approach.cause(self.rules)
+            alt = {name: approach.cause(rules) for name, rules in self.alternatives.items()}
+            self._add(new, Event(frame, r, "avoid", cause, other), alt)
 
-    def _contacts(self, world, episodes, new):
-        before, walls = world.previous_poses(), world.walls
-        for episode in episodes:
+    def _contacts(self, observed, new):
+        before, walls = observed.poses_before, observed.walls
+        for episode in observed.episodes:
             causes = classify_contact(episode, before, walls, self.config, self.rules)
             alt = {name: classify_contact(episode, before, walls, self.config, rules)
                    for name, rules in self.alternatives.items()}

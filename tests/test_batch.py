@@ -69,3 +69,17 @@ def test_trials_that_cannot_share_a_render_call_are_refused():
         Batch([BASE, other])
     with pytest.raises(ValueError, match="TrialConfig"):
         Batch([])
+    with pytest.raises(ValueError, match="event_lag"):
+        Batch([BASE], event_lag=-1)
+
+
+def test_events_labelled_late_or_at_once_are_the_same():
+    """Batch.count labels its events in bursts up to event_lag frames late."""
+    late, now = Batch(MIXED[:3]), Batch(MIXED[:3], event_lag=0)
+    for _ in range(200):
+        late.step()
+        now.step()
+    assert late._observed  # some are waiting
+    late.record_events()
+    assert [r.events for r in late.recorders] == [r.events for r in now.recorders]
+    assert late.explanations == now.explanations and any(late.explanations)

@@ -51,7 +51,7 @@ class ArenaVectorEnv(VectorEnv):
         super().reset(seed=seed)
         first = self.config.seed if seed is None else int(seed)
         configs = [seeded(self.config, first + k) for k in range(self.num_envs)]
-        self.batch = Batch(configs)
+        self.batch = Batch(configs, event_lag=0)  # rewards need each frame's events at once
         assert self.batch.order == list(range(self.num_envs))  # equal keys keep their order
         self._frame = 0
         self._ended = False

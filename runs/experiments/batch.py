@@ -29,6 +29,9 @@ from runs.experiments.trial_config import TrialConfig
 
 __all__ = ["Batch", "batch_key", "run_batch"]
 
+#: Frames by which a batch may label its events late (Batch.count).
+EVENT_LAG = 30
+
 # a Python int as the renderer's 64-bit key (render.hashing.as_key)
 _KEY_MASK = (1 << 64) - 1
 
@@ -65,8 +68,11 @@ def _groups(keys, starts, make):
 class Batch:
     """``configs`` stepped in lockstep; :meth:`step` advances every trial a frame."""
 
-    def __init__(self, configs):
+    def __init__(self, configs, event_lag: int = EVENT_LAG):
         self.configs = list(configs)
+        self.event_lag = int(event_lag)
+        if self.event_lag < 0:
+            raise ValueError(f"event_lag must be >= 0 frames, got {event_lag!r}")
         if not self.configs or not all(isinstance(c, TrialConfig) for c in self.configs):
             raise ValueError("a batch needs one or more TrialConfig")
         if len({batch_key(c) for c in self.configs}) > 1:
@@ -103,6 +109,7 @@ class Batch:
         # runs of equal behaviour within runs of equal vision: each lies inside one vision call
         self.control_groups = _groups(self._params, starts, self._control_part)
         self.explanations = [[] for _ in trials]
+        self._observed = []  # (trial, EventRecorder.observe's) not yet recorded
         self.frame = 0
         self.views = self.outs = self.wheels = self._onsets = None
 
@@ -112,7 +119,7 @@ class Batch:
         n = sum(self._trials[k].robots for k in trials)
         vision = neural.VisionSystem(params, n, self.camera.height, self.camera.width)
         log = OnsetLog(n, c.fps, params.recognition.window_frames,
-                       self.arena_configs[trials[0]].wheel_base_m)
+                       self.arena_configs[trials[0]].wheel_base_m, lag=self.event_lag)
         return vision, log
 
     def _control_part(self, trials):
@@ -179,7 +186,13 @@ class Batch:
         self.worlds.step()
 
     def count(self) -> None:
-        """Every trial's ground-truth events of this frame; closes the frame."""
+        """Every trial's ground-truth events of this frame; closes the frame.
+
+        What happened is noted now and labelled (with its explanation) at
+        most ``event_lag`` frames later, in one burst for every trial: the
+        labelling is many small NumPy calls, several times cheaper in a row
+        than each between the frame's kernels. Call :meth:`record_events`
+        to have them now."""
         avoid, reflex = self._onsets
         starts = self.worlds.starts
         onset = np.flatnonzero(avoid | reflex)
@@ -188,13 +201,22 @@ class Batch:
         for k, (world, recorder) in enumerate(zip(self.worlds.worlds, self.recorders)):
             if k in flagged:
                 a, b = int(starts[k]), int(starts[k + 1])
-                events = recorder.update_from(world, avoid[a:b], reflex[a:b])
+                observed = recorder.observe(world, avoid[a:b], reflex[a:b])
             else:
-                events = recorder.update_from(world, None, None)
-            for event in events:
-                self.explanations[k].append(self._explain(k, event, world)
-                                            if event.event == "avoid" else None)
+                observed = recorder.observe(world, None, None)
+            if observed is not None:
+                self._observed.append((k, observed))
         self.frame += 1
+        if self._observed and (self.event_lag == 0 or self.frame % self.event_lag == 0):
+            self.record_events()
+
+    def record_events(self) -> None:
+        """Label, count and explain every event noted so far (see :meth:`count`)."""
+        for k, observed in self._observed:
+            for event in self.recorders[k].record(observed):
+                self.explanations[k].append(self._explain(k, event, observed)
+                                            if event.event == "avoid" else None)
+        self._observed = []
 
     #: The parts of a frame, in order, as runs.experiments.trial.Trial.PARTS.
     PARTS = ("render", "see", "control", "physics", "count")
@@ -207,14 +229,16 @@ class Batch:
         self.physics()
         self.count()
 
-    def _explain(self, k, event, world):
+    def _explain(self, k, event, observed):
         robot = int(self.worlds.starts[k]) + event.robot
         group = next(g for g in self.vision if g.start <= robot < g.stop)
+        world = _Before(observed, self.arena_configs[k])
         return group.part[1].describe(event.robot, event.frame, world, slot=robot - group.start)
 
     def results(self, wall_seconds: float) -> list[TrialResult]:
         """Each trial's result, in the order of ``configs``; ``wall_seconds``
         (the batch's) is shared among them by their robot-frames."""
+        self.record_events()
         total = sum(c.robots for c in self._trials)
         by_position = [result_of(c, wall_seconds * c.robots / total, recorder, explained)
                        for c, recorder, explained in zip(self._trials, self.recorders,
@@ -223,6 +247,19 @@ class Batch:
         for position, k in enumerate(self.order):
             out[k] = by_position[position]
         return out
+
+
+class _Before:
+    """A world as OnsetLog.describe reads it, at an observed frame."""
+
+    def __init__(self, observed, config):
+        self._observed, self.config = observed, config
+
+    def previous_poses(self):
+        return self._observed.poses_before
+
+    def previous_velocities(self):
+        return self._observed.velocities_before
 
 
 def run_batch(configs, progress=None) -> list[TrialResult]:

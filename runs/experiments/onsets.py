@@ -35,8 +35,11 @@ EXPLAIN_COLUMNS = (
 class OnsetLog:
     """A one-second ring of per-frame records, and the onset descriptions."""
 
-    def __init__(self, n_robots: int, fps: float, window_frames: int, wheel_base_m: float):
-        self.depth = max(int(round(fps)), PREVIOUS_WINDOWS * window_frames + 1)
+    def __init__(self, n_robots: int, fps: float, window_frames: int, wheel_base_m: float,
+                 lag: int = 0):
+        # a second of frames, and room for describe() to come up to ``lag`` frames late
+        self.span = max(int(round(fps)), PREVIOUS_WINDOWS * window_frames + 1)
+        self.depth = self.span + max(int(lag), 0)
         self.window = window_frames
         self.base = wheel_base_m
         d = self.depth
@@ -64,7 +67,10 @@ class OnsetLog:
     def describe(self, robot: int, frame: int, world, slot: int | None = None) -> dict:
         """The columns of EXPLAIN_COLUMNS for an onset of ``robot`` (of ``world``)
         decided on ``frame``; ``slot``: the robot's column in this log when the
-        log holds the robots of several trials (default ``robot``)."""
+        log holds the robots of several trials (default ``robot``). ``world``
+        needs previous_poses(), previous_velocities() and config: an
+        arena.World stepped to ``frame + 1``, or what stands for it then
+        (runs.experiments.batch). Up to ``lag`` frames late it says the same."""
         column = robot if slot is None else slot
         window = self._rows(frame + 1, self.window)
         row = {f"window_{name}": int(self.spikes[window, column, j].sum())
@@ -74,7 +80,7 @@ class OnsetLog:
             known = back >= max(0, self.frames - self.depth)
             row[f"pattern_prev{k}"] = (arena.PATTERN_NAMES[self.pattern[back % self.depth, column]]
                                        if known else "")
-        before = self._rows(frame, self.depth - 1)
+        before = self._rows(frame, self.span - 1)
         states = self.state[before, column]
         free = states != arena.AVOIDING
         row["tracking_frames_1s"] = int((states == arena.TRACKING).sum())
