@@ -8,13 +8,13 @@ from __future__ import annotations
 import tempfile
 import time
 
+from runs.experiments.batch import BATCH_TRIALS
+
 __all__ = ["BATCH_COUNTS", "BATCH_TRIALS", "bench_batch", "bench_table", "format_batch",
            "format_table"]
 
 #: The arena's robot counts of Table II.
 BATCH_COUNTS = (4, 7)
-#: Trials a batch, as runs.execution.parallel deals them at most.
-BATCH_TRIALS = 8
 
 
 def _kernel_alone(batch, seconds):

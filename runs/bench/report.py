@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from runs.bench.kernels import (COUNTS, SIZES, bench_neural, bench_render_sizes, format_neural,
                                 format_render)
-from runs.bench.batch import bench_batch, format_batch, format_table
+from runs.bench.batch import BATCH_TRIALS, bench_batch, format_batch, format_table
 from runs.bench.loop import bench_loop, format_loop, peak_memory_mb
 
 __all__ = ['bench_all', 'format_all', 'plot_bench']
 
 
-def bench_all(seconds=1.0, frames=600, plot=None, trials=8, table=None) -> dict:
+def bench_all(seconds=1.0, frames=600, plot=None, trials=None, table=None) -> dict:
     """Every figure; ``table()`` (when given) times the whole Table II last."""
     result = bench_neural(counts=COUNTS, seconds=seconds)
     result["neural_sizes"] = [
@@ -20,7 +20,8 @@ def bench_all(seconds=1.0, frames=600, plot=None, trials=8, table=None) -> dict:
     result["render"] = bench_render_sizes(COUNTS, SIZES[:1], seconds)
     result["render_sizes"] = bench_render_sizes((4,), SIZES[1:], seconds)
     result["loop"] = bench_loop(COUNTS, frames)
-    result["batch"] = bench_batch(trials=trials, frames=frames, seconds=seconds)
+    result["batch"] = bench_batch(trials=BATCH_TRIALS if trials is None else trials,
+                                  frames=frames, seconds=seconds)
     result["peak_memory_mb"] = {"robots_7_trial": peak_memory_mb()}
     from runs.bench.logging_cost import bench_logging
 

@@ -41,6 +41,10 @@ def _cmd_bench(args) -> int:
     from runs.bench import batch as bench_batch
     from runs.execution.progress import announce_compile
 
+    if args.trials is None:
+        from runs.experiments.batch import BATCH_TRIALS
+
+        args.trials = BATCH_TRIALS
     _checked(args)
     what = args.what
     announce_compile()
@@ -84,8 +88,9 @@ def register(subparsers) -> None:
     bench.add_argument("--seconds", type=float, default=1.0, help="timing budget per figure")
     bench.add_argument("--frames", type=int, default=600,
                        help="closed-loop frames timed per robot count")
-    bench.add_argument("--trials", type=int, default=8,
-                       help="trials stepped in lockstep by 'batch' (default 8)")
+    bench.add_argument("--trials", type=int, default=None,
+                       help="trials stepped in lockstep by 'batch' (default: as many as "
+                            "runs.execution.parallel deals a batch at most, 12)")
     bench.add_argument("--table-minutes", type=float, default=60.0,
                        help="simulated minutes a trial of 'table' (default 60)")
     bench.add_argument("--table-seeds", type=int, default=1,

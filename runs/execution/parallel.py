@@ -3,7 +3,7 @@
 The same trial function runs on either executor; a trial's result depends
 only on its config, so the results are identical wherever it ran. Workers
 get batches: trials that can share a render call (runs.experiments.batch)
-run in lockstep, up to eight a batch, as few batches as make a multiple of
+run in lockstep, up to BATCH_TRIALS (12) a batch, as few batches as make a multiple of
 the workers, each an equal share of the robot-frames (plan_batches); the
 workers report their frames as they go (runs.execution.relay). Each finished
 trial is written atomically to ``OUT/trials/<key>.json`` the moment its
@@ -26,16 +26,11 @@ from runs.execution.progress import announce_compile
 from runs.execution.progress import bar as progress_bar
 from runs.execution.relay import batch_progress, reporter
 from runs.execution.stopping import Interrupted, stop_workers, worker_init
-from runs.experiments.batch import batch_key, run_batch
+from runs.experiments.batch import BATCH_TRIALS, batch_key, run_batch
 from runs.experiments.trial import TrialConfig, run_trial
 
 __all__ = ["BATCH_TRIALS", "check_scheduler", "executor", "plan_batches", "read_trial",
            "run_many", "run_one", "run_trials", "trial_path", "write_json_atomic"]
-
-#: The most trials a batch steps together: beyond a few, a batch saves little
-#: more time a trial, and a worker's progress comes in larger steps.
-BATCH_TRIALS = 8
-
 
 def _summary_of(result) -> dict:
     summary = result.summary()

@@ -27,7 +27,12 @@ from runs.experiments.onsets import OnsetLog
 from runs.experiments.trial import TrialResult, new_recorder, result_of
 from runs.experiments.trial_config import TrialConfig
 
-__all__ = ["Batch", "batch_key", "run_batch"]
+__all__ = ["BATCH_TRIALS", "Batch", "batch_key", "run_batch"]
+
+#: The most trials a batch steps together (runs.execution.parallel deals them so):
+#: Python's share of a frame, paid once a batch, is then spread over up to 84 robots;
+#: from 8 to 12 trials a trial's frame costs some 4 % less, beyond that little.
+BATCH_TRIALS = 12
 
 #: Frames by which a batch may label its events late (Batch.count).
 EVENT_LAG = 30
