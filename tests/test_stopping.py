@@ -12,8 +12,8 @@ import time
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-# 20 trials: four batches of five, so that two are still to come when the first two are written
-TABLE = ["table", "--minutes", "0.1", "--seeds", "5", "--models", "lgmd2", "--workers", "2"]
+# 28 trials: four batches of seven, so that two are still to come when the first two are written
+TABLE = ["table", "--minutes", "0.1", "--seeds", "7", "--models", "lgmd2", "--workers", "2"]
 
 
 def _start(out):
@@ -79,7 +79,7 @@ def test_a_signal_stops_the_table_and_resume_finishes_it(tmp_path, signum, code)
     err = process.stderr.read()
     assert "run again with --resume" in err and "Traceback" not in err, err
     done = err.strip().splitlines()[-1]
-    assert done.startswith("synvis: interrupted after ") and " of 20 trials" in done
+    assert done.startswith("synvis: interrupted after ") and " of 28 trials" in done
     assert not _gone(kids)
     kept = len(list((out / "trials").glob("*.json")))
     assert kept >= 1
