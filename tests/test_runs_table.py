@@ -113,7 +113,10 @@ def test_first_seed_and_rule_sets(tmp_path):
 
 
 def test_batches_share_a_render_call_hold_every_trial_once_and_balance_the_workers():
-    from runs.execution.parallel import plan_batches
+    from runs.execution.parallel import DSN_SHARE, plan_batches
+
+    def cost(batch):  # robots, the DSN model's weighted as the planner weighs them
+        return sum(c.robots * (1 + DSN_SHARE * (c.model == "lgmds+dsns")) for c in batch)
 
     configs = table_configs(60.0, 5)  # 60 trials, 4 and 7 robots
     odd = TrialConfig(minutes=30.0, seed=3)  # another frame count: a batch of its own
@@ -123,16 +126,14 @@ def test_batches_share_a_render_call_hold_every_trial_once_and_balance_the_worke
     assert [odd] in batches
     table = [b for b in batches if b != [odd]]
     assert len(table) == 8  # 60 / 8 -> 8, a multiple of the workers
-    loads = [sum(c.robots for c in b) for b in table]
-    assert max(loads) - min(loads) <= 7  # within one 7-robot trial
     # few vision and controller calls a frame: at most two runs of (model, speed) a batch
     assert max(len({(c.model, c.speed_cm_s) for c in b}) for b in table) <= 2
     # taken costliest first by whichever worker is free, the two finish together
-    for seeds in (1, 10):
+    for seeds, largest in ((1, 12), (3, 12), (5, 8), (10, 12)):
         work = [0, 0]
-        for batch in plan_batches(table_configs(60.0, seeds), workers=2):
-            work[work.index(min(work))] += sum(c.robots for c in batch)
-        assert abs(work[0] - work[1]) <= 7, (seeds, work)
+        for batch in plan_batches(table_configs(60.0, seeds), workers=2, largest=largest):
+            work[work.index(min(work))] += cost(batch)
+        assert abs(work[0] - work[1]) <= 7 * (1 + DSN_SHARE), (seeds, work)
     one = plan_batches(table_configs(60.0, 1), workers=2)
     assert sorted(len(b) for b in one) == [6, 6]  # 12 trials: one batch a worker
     few = plan_batches(configs[:3], workers=2)

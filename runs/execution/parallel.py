@@ -52,20 +52,29 @@ def run_many(configs: list[dict], report=None, index: int = 0) -> list[dict]:
     return [_summary_of(r) for r in run_batch(batch, progress=reporter(report, index))]
 
 
-def _cost(config: TrialConfig) -> int:
-    return config.robots * config.frames
+#: What the DSNs' Reichardt correlators add to a robot-frame (of the whole loop,
+#: measured with synvis bench): batches of equal robot-frames then end together.
+DSN_SHARE = 0.13
+
+
+def _cost(config: TrialConfig) -> float:
+    """A trial's robot-frames, weighted by what its vision system computes."""
+    return config.robots * config.frames * (1.0 + DSN_SHARE * config.vision_params().uses_dsns)
 
 
 def plan_batches(configs, workers: int, largest: int = BATCH_TRIALS) -> list[list[TrialConfig]]:
     """Batches of ``configs`` for ``workers`` workers, the costliest first.
 
-    Trials that can share a batch (batch_key) are dealt in the order of their
-    vision and behaviour parameters, so that a batch holds few of each (one
-    vision call and one controller call serve each run of equal ones), into
-    consecutive batches of an equal share of the robot-frames: as many as it
+    Trials that can share a batch (batch_key) go into as many batches as it
     takes to hold ``largest`` trials at most, rounded up to a multiple of the
-    workers, so that they finish together, and so large that Python's share
-    of a frame is spread over many robots."""
+    workers: so large that Python's share of a frame is spread over many
+    robots, and so many that the workers finish together. With three batches
+    a worker or more (the pool then evens out the workers' loads by itself)
+    the trials are dealt in the order of their vision and behaviour
+    parameters into consecutive batches of an equal share of the cost, so
+    that a batch holds few runs of equal parameters (one vision call and one
+    controller call serve each); with fewer, costliest first to the batch
+    with the least cost so far, so that the batches are equal."""
     by_key: dict[tuple, list[TrialConfig]] = {}
     for config in configs:
         by_key.setdefault(batch_key(config), []).append(config)
@@ -73,19 +82,33 @@ def plan_batches(configs, workers: int, largest: int = BATCH_TRIALS) -> list[lis
     for group in by_key.values():
         count = max(-(-len(group) // largest), workers)
         count = min(len(group), -(-count // workers) * workers)
-        total = sum(_cost(c) for c in group)
-        bins: list[list[TrialConfig]] = [[]]
-        done = 0
-        for config in sorted(group, key=lambda c: (_params_key(c), -_cost(c))):
-            cost = _cost(config)
-            # a new batch when this one holds its share, or holds ``largest``
-            if bins[-1] and (len(bins[-1]) >= largest
-                             or done + cost / 2 > total * len(bins) / count):
-                bins.append([])
-            bins[-1].append(config)
-            done += cost
-        batches += bins
+        deal = _in_order if count >= 3 * workers else _balanced
+        batches += deal(group, count, largest)
     return sorted(batches, key=lambda b: -sum(_cost(c) for c in b))
+
+
+def _in_order(group, count, largest):
+    total = sum(_cost(c) for c in group)
+    bins: list[list[TrialConfig]] = [[]]
+    done = 0.0
+    for config in sorted(group, key=lambda c: (_params_key(c), -_cost(c))):
+        cost = _cost(config)
+        # a new batch when this one holds its share, or holds ``largest``
+        if bins[-1] and (len(bins[-1]) >= largest or done + cost / 2 > total * len(bins) / count):
+            bins.append([])
+        bins[-1].append(config)
+        done += cost
+    return bins
+
+
+def _balanced(group, count, largest):
+    bins: list[list[TrialConfig]] = [[] for _ in range(count)]
+    load = [0.0] * count
+    for config in sorted(group, key=lambda c: (-_cost(c), _params_key(c))):
+        k = min(range(count), key=lambda b: (len(bins[b]) >= largest, load[b]))
+        bins[k].append(config)
+        load[k] += _cost(config)
+    return bins
 
 
 def _params_key(config: TrialConfig) -> str:
