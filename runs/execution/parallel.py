@@ -105,7 +105,16 @@ def _balanced(group, count, largest):
     bins: list[list[TrialConfig]] = [[] for _ in range(count)]
     load = [0.0] * count
     for config in sorted(group, key=lambda c: (-_cost(c), _params_key(c))):
-        k = min(range(count), key=lambda b: (len(bins[b]) >= largest, load[b]))
+        # between equal loads, the batch with fewer trials of this speed, then of this
+        # model: what the cost leaves out (a faster robot meets more events) is spread
+        behaviour, vision = config.behaviour_params(), config.vision_params()
+
+        def rank(b):
+            return (len(bins[b]) >= largest, round(load[b], 6),
+                    sum(c.behaviour_params() == behaviour for c in bins[b]),
+                    sum(c.vision_params() == vision for c in bins[b]))
+
+        k = min(range(count), key=rank)
         bins[k].append(config)
         load[k] += _cost(config)
     return bins
