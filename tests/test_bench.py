@@ -52,3 +52,15 @@ def test_bench_batch_and_table_report_their_figures(tmp_path, capsys):
     assert json.loads(path.read_text())["table"]["seeds"] == 1
     assert main(["bench", "batch", "--trials", "0"]) == 2
     assert "--trials" in capsys.readouterr().err
+
+
+def test_bench_all_times_table_ii_at_one_seed_then_at_the_seeds_asked():
+    import argparse
+
+    from runs.cli.bench import _tables
+
+    args = argparse.Namespace(table_minutes=0.02, table_seeds=2, workers=1)
+    rows = list(_tables(args))
+    assert [r["seeds"] for r in rows] == [1, 2] and [r["trials"] for r in rows] == [12, 24]
+    args.table_seeds = 1
+    assert [r["seeds"] for r in _tables(args)] == [1]

@@ -11,7 +11,8 @@ __all__ = ['bench_all', 'format_all', 'plot_bench']
 
 
 def bench_all(seconds=1.0, frames=600, plot=None, trials=None, table=None) -> dict:
-    """Every figure; ``table()`` (when given) times the whole Table II last."""
+    """Every figure; ``table()`` (when given) times the whole Table II last: an
+    iterable of bench_table rows (runs.bench.batch), run as it is read."""
     result = bench_neural(counts=COUNTS, seconds=seconds)
     result["neural_sizes"] = [
         row for (w, h) in SIZES[1:]
@@ -27,7 +28,9 @@ def bench_all(seconds=1.0, frames=600, plot=None, trials=None, table=None) -> di
 
     result["logging"] = bench_logging()
     if table is not None:
-        result["table"] = table()
+        # the whole Table II, at 1 seed and (when asked) at more
+        result["tables"] = list(table())
+        result["table"] = result["tables"][-1]
     if plot:
         plot_bench(result, plot)
         result["plot"] = str(plot)
@@ -47,7 +50,8 @@ def format_all(result) -> str:
 
     lines.append(format_logging(result["logging"]))
     if "table" in result:
-        lines += ["", format_table(result["table"])]
+        lines.append("")
+        lines += [format_table(row) for row in result.get("tables", [result["table"]])]
     return "\n".join(lines)
 
 

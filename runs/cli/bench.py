@@ -30,10 +30,18 @@ def _checked(args) -> None:
         writable_file(args.plot, "--plot", (".png",))
 
 
-def _table(args) -> dict:
+def _table(args, seeds=None) -> dict:
     from runs.bench.batch import bench_table
 
-    return bench_table(args.table_minutes, args.table_seeds, args.workers)
+    seeds = args.table_seeds if seeds is None else seeds
+    return bench_table(args.table_minutes, seeds, args.workers)
+
+
+def _tables(args):
+    """'all' times Table II at 1 seed, then at --table-seeds when that is more."""
+    yield _table(args, 1)
+    if args.table_seeds > 1:
+        yield _table(args)
 
 
 def _cmd_bench(args) -> int:
@@ -50,7 +58,7 @@ def _cmd_bench(args) -> int:
     announce_compile()
     if what == "all":
         result = bench.bench_all(seconds=args.seconds, frames=args.frames, plot=args.plot,
-                                 trials=args.trials, table=lambda: _table(args))
+                                 trials=args.trials, table=lambda: _tables(args))
         print(bench.format_all(result), flush=True)
     elif what == "neural":
         result = bench.main_neural(seconds=args.seconds)
@@ -94,7 +102,8 @@ def register(subparsers) -> None:
     bench.add_argument("--table-minutes", type=float, default=60.0,
                        help="simulated minutes a trial of 'table' (default 60)")
     bench.add_argument("--table-seeds", type=int, default=1,
-                       help="seeds a row of 'table' (default 1; the paper's table has 1)")
+                       help="seeds a row of 'table' (default 1; the paper's table has 1); "
+                            "'all' times 1 seed, then N")
     bench.add_argument("--workers", type=int, default=2,
                        help="local worker processes of 'table' (default 2)")
     bench.add_argument("--plot", help="write robot-frames/s against robots and image size (PNG)")
