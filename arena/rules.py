@@ -1,7 +1,7 @@
 """The thresholds of the ground-truth rules, and the named rule sets.
 
 The paper labelled its events from a top-down video and gives no rule; the
-rules are ours (``arena.events``), and how strict they are decides the
+rules are ours (``arena.causes``), and how strict they are decides the
 absolute level of SR1 and SR2. So the choice is stated and varied: every
 trial labels each event under every named rule set at once, and the tables
 report the rates under each, from the same trials.
@@ -32,7 +32,7 @@ RULE_SET_NAMES = ("strict", "video")
 
 @dataclass(frozen=True)
 class EventRules:
-    """Thresholds of the ground-truth rules (see ``arena.events``).
+    """Thresholds of the ground-truth rules (see ``arena.causes``).
 
     - ``horizon_s`` 1.5 s: how far ahead a closest approach is predicted;
       at 6 cm/s each, two robots closing head-on are 'looming' from 22 cm.
