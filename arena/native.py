@@ -217,16 +217,14 @@ def _agrees():
     body.position, body.velocity, body.angle = (0.125, -3.5), (1.25, 0.0625), 0.75
     body.angular_velocity = -2.5
     space.add(body, control)
-    handles = _addresses([body._body])
     state = np.zeros((1, 6))
-    _read(handles, state)
-    expected = [0.125, -3.5, 0.75, 1.25, 0.0625, -2.5]
-    if state[0].tolist() != expected:
+    _read(_addresses([body._body]), state)
+    if state[0].tolist() != [0.125, -3.5, 0.75, 1.25, 0.0625, -2.5]:
         return False
-    speeds, omegas = np.array([0.5]), np.array([1.5])
-    _step_spaces(_addresses([space._space]), np.array([0, 1], dtype=np.int64), handles,
-                 _addresses([control._body]), speeds, omegas, 1, 1, 0.0, state)
-    heading = lib.cpBodyGetAngle(body._body) + 1.5 * 0.0
+    # a step of 0 s: Chipmunk moves nothing, the control is aimed along the heading
+    step_spaces(Spaces([space], [body._body], [control._body], [0, 1]), np.array([0.5]),
+                np.array([1.5]), 1, 1, 0.0, state)
+    heading = lib.cpBodyGetAngle(body._body)
     velocity = lib.cpBodyGetVelocity(control._body)
     return (velocity.x, velocity.y) == (0.5 * math.cos(heading), 0.5 * math.sin(heading)) \
         and lib.cpBodyGetAngularVelocity(control._body) == 1.5

@@ -111,19 +111,27 @@ class World:
 
     def step(self):
         """Advance one frame (``config.substeps`` physics steps)."""
-        log = self._log
-        log.frame = self.frame + 1
-        self._previous, self._state = self._state, self._previous
+        self._begin_frame()
+        state = self._previous
         if native.available() and not pending(self._space):
             native.step_spaces(self._native, self._twist[0], self._twist[1], *self._substeps,
-                               self._state)
+                               state)
         else:
             speeds, omegas = self._twist[0].tolist(), self._twist[1].tolist()
             run_substeps(self._space, list(zip(self._body_c, self._control_c, speeds, omegas)),
                          *self._substeps)
-            read_state(self._body_c, self._state)
+            read_state(self._body_c, state)
+        self._end_frame(state)
+
+    def _begin_frame(self):
+        # the contact callbacks of the coming substeps belong to the next frame
+        self._log.frame = self.frame + 1
+
+    def _end_frame(self, state):
+        """The substeps are done and ``state`` (n, 6) holds the bodies now."""
+        self._previous, self._state = self._state, state
         self.frame += 1
-        log.end_frame(self.frame)
+        self._log.end_frame(self.frame)
 
 
 def _poses_of(state):

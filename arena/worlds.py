@@ -91,16 +91,14 @@ class Worlds:
             self._state = np.concatenate([w._state for w in worlds])
             return
         for world in worlds:
-            world._log.frame = world.frame + 1
+            world._begin_frame()
         state = np.empty_like(self._previous)
         twist = self._twist
         native.step_spaces(self._native, twist[0], twist[1], *self._substeps, state)
         self._state = state
         starts = self.starts.tolist()
         for k, world in enumerate(worlds):
-            world._previous, world._state = world._state, state[starts[k]:starts[k + 1]]
-            world.frame += 1
-            world._log.end_frame(world.frame)
+            world._end_frame(state[starts[k]:starts[k + 1]])
 
 
 def _drive_of(cfg):

@@ -110,21 +110,14 @@ def step(params: VisionParams, state: VisionState, frames,
     n, height, width = shape
     if record is not None and not (0 <= record < n):
         raise ValueError(f"record must be a robot index in [0, {n}), got {record!r}")
-    coefficient_args = _kernel_coefficients(params)
     potentials = np.zeros((n, 4), np.float64)
     spikes = np.zeros((n, 4), np.int64)
     pattern = np.zeros(n, np.int64)
     collision = np.zeros(n, np.bool_)
     layers = (np.zeros((len(kernels.LAYER_NAMES), height, width), np.float32)
               if record is not None else _NO_LAYERS)
-    try:
-        # plain tuples: see kernels.vision_step
-        kernels.vision_step(coefficient_args, state[:], _kernel_scratch(height, width), frames,
-                            -1 if record is None else record, layers, potentials, spikes,
-                            pattern, collision)
-    except ValueError:
-        raise ValueError("state does not fit params: make it with VisionState.zeros(params, "
-                         "n, height, width)") from None
+    _run_kernel(params, state, frames, -1 if record is None else record, layers,
+                (potentials, spikes, pattern, collision), _STATE_MISFIT)
     output = VisionOutput(
         potentials=potentials,
         spikes=spikes,
@@ -134,6 +127,23 @@ def step(params: VisionParams, state: VisionState, frames,
         layers=None if record is None else dict(zip(kernels.LAYER_NAMES, layers)),
     )
     return state, output
+
+
+_STATE_MISFIT = ("state does not fit params: make it with VisionState.zeros(params, n, height, "
+                 "width)")
+_OUTPUTS_MISFIT = ("the outputs must fit {n} robots: potentials and spikes ({n}, 4), pattern and "
+                   "collision ({n},)")
+
+
+def _run_kernel(params, state, frames, record, layers, outputs, misfit):
+    """kernels.vision_step on plain tuples (see there); ``misfit``: the one-line
+    error for arguments whose shapes disagree, ``{n}`` the robots."""
+    n, height, width = state.luminance.shape
+    try:
+        kernels.vision_step(_kernel_coefficients(params), state[:],
+                            _kernel_scratch(height, width), frames, record, layers, *outputs)
+    except ValueError:
+        raise ValueError(misfit.format(n=n)) from None
 
 
 def _positive_int(name, value):
@@ -184,7 +194,7 @@ class VisionSystem:
         potentials (n, 4) float64, spikes (n, 4) int64, pattern (n,) int64,
         collision (n,) bool, C-contiguous (rows of larger arrays will do);
         TR' is ``state.turning``. For a loop that gathers many systems' outputs
-        in one place; frames (n, H, W) uint8, C-contiguous."""
+        in one place; frames as :meth:`step` takes them."""
         frames = _checked_frames(frames, self.state.luminance.shape)
         for name, array, dtype in (("potentials", potentials, _F64), ("spikes", spikes, _I64),
                                    ("pattern", pattern, _I64), ("collision", collision, _BOOL)):
@@ -192,11 +202,5 @@ class VisionSystem:
             if not (isinstance(array, np.ndarray) and array.dtype == dtype
                     and array.flags.c_contiguous):
                 raise ValueError(f"{name} must be a C-contiguous {dtype} array")
-        try:
-            kernels.vision_step(_kernel_coefficients(self.params), self.state[:],
-                                _kernel_scratch(self.height, self.width), frames, -1, _NO_LAYERS,
-                                potentials, spikes, pattern, collision)
-        except ValueError:
-            raise ValueError(f"the outputs must fit {self.n_robots} robots: potentials and "
-                             f"spikes ({self.n_robots}, 4), pattern and collision "
-                             f"({self.n_robots},)") from None
+        _run_kernel(self.params, self.state, frames, -1, _NO_LAYERS,
+                    (potentials, spikes, pattern, collision), _OUTPUTS_MISFIT)

@@ -12,10 +12,11 @@ lockstep) in one kernel call, each view the bits render_views gives of its scene
 """
 
 from render.camera import Camera
+from render.hashing import as_key
 from render.views import render_scenes, render_views
 from render.shading import ROBOT_GRAY, ROBOT_HEIGHT_M, Shading
 from render.texture import TEXTURES
 from render.topdown import topdown, topdown_pixels
 
-__all__ = ["Camera", "Shading", "TEXTURES", "render_scenes", "render_views", "topdown",
+__all__ = ["Camera", "Shading", "TEXTURES", "as_key", "render_scenes", "render_views", "topdown",
            "topdown_pixels", "ROBOT_GRAY", "ROBOT_HEIGHT_M"]

@@ -280,3 +280,24 @@ def test_the_cached_vision_step_is_not_older_than_the_modules_it_holds():
     stale = [path.name for path in cached if entry <= path.stat().st_mtime < newest]
     assert not stale, ("neural/kernels.py is older than a module its cached machine code "
                        "holds: touch neural/kernels.py")
+
+
+def test_step_into_writes_what_step_returns_and_refuses_outputs_that_do_not_fit():
+    clip = make_clip("looming")[::4]
+    frames = [np.ascontiguousarray(np.repeat(f[None], 3, axis=0)) for f in clip]
+    whole, into = neural.VisionSystem(n_robots=3), neural.VisionSystem(n_robots=3)
+    potentials, spikes = np.empty((5, 4)), np.empty((5, 4), np.int64)
+    pattern, collision = np.empty(5, np.int64), np.empty(5, np.bool_)
+    for frame in frames:
+        out = whole.step(frame)
+        into.step_into(frame, potentials[1:4], spikes[1:4], pattern[1:4], collision[1:4])
+        assert np.array_equal(out.potentials, potentials[1:4])
+        assert np.array_equal(out.spikes, spikes[1:4])
+        assert np.array_equal(out.pattern, pattern[1:4])
+        assert np.array_equal(out.collision, collision[1:4])
+        assert np.array_equal(out.turning, into.state.turning)
+    with pytest.raises(ValueError, match="potentials must be a C-contiguous float64"):
+        into.step_into(frames[0], potentials[1:4].astype(np.float32), spikes[1:4],
+                       pattern[1:4], collision[1:4])
+    with pytest.raises(ValueError, match="the outputs must fit 3 robots"):
+        into.step_into(frames[0], potentials, spikes, pattern, collision)

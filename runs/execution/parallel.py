@@ -57,11 +57,6 @@ def run_many(configs: list[dict], report=None, index: int = 0) -> list[dict]:
 DSN_SHARE = 0.13
 
 
-def _cost(config: TrialConfig) -> float:
-    """A trial's robot-frames, weighted by what its vision system computes."""
-    return config.robots * config.frames * (1.0 + DSN_SHARE * config.vision_params().uses_dsns)
-
-
 def plan_batches(configs, workers: int, largest: int = BATCH_TRIALS) -> list[list[TrialConfig]]:
     """Batches of ``configs`` for ``workers`` workers, the costliest first.
 
@@ -75,53 +70,60 @@ def plan_batches(configs, workers: int, largest: int = BATCH_TRIALS) -> list[lis
     that a batch holds few runs of equal parameters (one vision call and one
     controller call serve each); with fewer, costliest first to the batch
     with the least cost so far, so that the batches are equal."""
-    by_key: dict[tuple, list[TrialConfig]] = {}
-    for config in configs:
-        by_key.setdefault(batch_key(config), []).append(config)
+    trials = [_Trial(config) for config in configs]
+    by_key: dict[tuple, list[_Trial]] = {}
+    for trial in trials:
+        by_key.setdefault(batch_key(trial.config), []).append(trial)
     batches = []
     for group in by_key.values():
         count = max(-(-len(group) // largest), workers)
         count = min(len(group), -(-count // workers) * workers)
         deal = _in_order if count >= 3 * workers else _balanced
         batches += deal(group, count, largest)
-    return sorted(batches, key=lambda b: -sum(_cost(c) for c in b))
+    batches.sort(key=lambda b: -sum(t.cost for t in b))
+    return [[t.config for t in batch] for batch in batches]
+
+
+class _Trial:
+    """A config with what the planner reads of it, computed once."""
+
+    def __init__(self, config: TrialConfig):
+        self.config = config
+        self.vision, self.behaviour = config.vision_params(), config.behaviour_params()
+        self.params = repr((self.vision, self.behaviour))
+        # robot-frames, weighted by what the vision system computes
+        self.cost = config.robots * config.frames * (1.0 + DSN_SHARE * self.vision.uses_dsns)
 
 
 def _in_order(group, count, largest):
-    total = sum(_cost(c) for c in group)
-    bins: list[list[TrialConfig]] = [[]]
+    total = sum(t.cost for t in group)
+    bins: list[list[_Trial]] = [[]]
     done = 0.0
-    for config in sorted(group, key=lambda c: (_params_key(c), -_cost(c))):
-        cost = _cost(config)
+    for trial in sorted(group, key=lambda t: (t.params, -t.cost)):
         # a new batch when this one holds its share, or holds ``largest``
-        if bins[-1] and (len(bins[-1]) >= largest or done + cost / 2 > total * len(bins) / count):
+        if bins[-1] and (len(bins[-1]) >= largest
+                         or done + trial.cost / 2 > total * len(bins) / count):
             bins.append([])
-        bins[-1].append(config)
-        done += cost
+        bins[-1].append(trial)
+        done += trial.cost
     return bins
 
 
 def _balanced(group, count, largest):
-    bins: list[list[TrialConfig]] = [[] for _ in range(count)]
+    bins: list[list[_Trial]] = [[] for _ in range(count)]
     load = [0.0] * count
-    for config in sorted(group, key=lambda c: (-_cost(c), _params_key(c))):
+    for trial in sorted(group, key=lambda t: (-t.cost, t.params)):
         # between equal loads, the batch with fewer trials of this speed, then of this
         # model: what the cost leaves out (a faster robot meets more events) is spread
-        behaviour, vision = config.behaviour_params(), config.vision_params()
-
         def rank(b):
             return (len(bins[b]) >= largest, round(load[b], 6),
-                    sum(c.behaviour_params() == behaviour for c in bins[b]),
-                    sum(c.vision_params() == vision for c in bins[b]))
+                    sum(t.behaviour == trial.behaviour for t in bins[b]),
+                    sum(t.vision == trial.vision for t in bins[b]))
 
         k = min(range(count), key=rank)
-        bins[k].append(config)
-        load[k] += _cost(config)
+        bins[k].append(trial)
+        load[k] += trial.cost
     return bins
-
-
-def _params_key(config: TrialConfig) -> str:
-    return repr((config.vision_params(), config.behaviour_params()))
 
 
 def trial_path(out_dir, config: TrialConfig) -> pathlib.Path:

@@ -37,9 +37,6 @@ BATCH_TRIALS = 12
 #: Frames by which a batch may label its events late (Batch.count).
 EVENT_LAG = 30
 
-# a Python int as the renderer's 64-bit key (render.hashing.as_key)
-_KEY_MASK = (1 << 64) - 1
-
 #: What trials stepped together must share: the frame count, and what one
 #: render call takes for all of them (the camera and the arena's look but
 #: for its texture seed). Everything else (model, robots, speed, seed,
@@ -100,10 +97,9 @@ class Batch:
         for world in self.worlds.worlds:
             if not np.array_equal(world.walls, self.walls):
                 raise ValueError("trials of one batch must share the arena's walls")
-        self.seeds = [c.seed for c in trials]
-        self._texture_seeds = np.array([seed & _KEY_MASK for seed in self.seeds], np.uint64)
-        # TrialConfig.noise_key(frame) is (seed << 32) | frame, frames below 2**32: as keys
-        self._noise_keys = np.array([c.noise_key(0) & _KEY_MASK for c in trials], np.uint64)
+        self._texture_seeds = np.array([render.as_key(c.seed) for c in trials], np.uint64)
+        # TrialConfig.noise_key(frame) is (seed << 32) | frame, frames below 2**32
+        self._noise_keys = np.array([render.as_key(c.noise_key(0)) for c in trials], np.uint64)
         self._bodies = np.concatenate([
             np.column_stack([np.zeros((c.robots, 2)), np.full(c.robots, a.robot_radius_m),
                              np.full(c.robots, c.robot_gray)])
