@@ -2,12 +2,15 @@
 stepped in lockstep by the batched runner (runs.experiments.batch): one
 render call and one vision call a step for every robot of every copy.
 
-Copy k is the arena of ``config`` with seed ``seed + k``; its robot 0 takes
+Copy k is the arena of ``config`` with seed ``seed + k`` (``reset(seed=seed)``;
+the first ``reset()`` without a seed takes the config's) and then the next
+episodes of its own stream (runs.envs.parallel): its robot 0 takes
 ``actions[k]`` (wheel speeds, cm/s), its other robots keep the paper's
 controller. Copy k's observations, rewards and events are bit for bit those
-of ``ArenaEnv(config)`` reset with seed ``seed + k`` and given the same
-actions (tests/test_envs.py). All copies end together (``config.minutes``);
-the next ``step`` then resets them all (Gymnasium's next-step autoreset).
+of ``ArenaEnv(config)`` reset with seed ``seed + k``, then reset without a
+seed for each next episode, and given the same actions (tests/test_envs.py).
+All copies end together (``config.minutes``); the next ``step`` then starts
+each copy's next episode (Gymnasium's next-step autoreset), as ``reset()`` does.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from runs.envs.parallel import collision_reward, seeded
+from runs.envs.parallel import collision_reward, next_seed, seeded, stream
 from runs.experiments.batch import Batch
 from runs.experiments.trial import TrialConfig
 
@@ -45,12 +48,19 @@ class ArenaVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._top_cm_s = top
         self.batch = None
+        self._streams = None  # copy k's generator of episode seeds
         self._ended = False
 
     def reset(self, *, seed=None, options=None):
+        if seed is None and self._streams is None:
+            seed = self.config.seed
         super().reset(seed=seed)
-        first = self.config.seed if seed is None else int(seed)
-        configs = [seeded(self.config, first + k) for k in range(self.num_envs)]
+        if seed is None:
+            seeds = [next_seed(s) for s in self._streams]
+        else:
+            seeds = [int(seed) + k for k in range(self.num_envs)]
+            self._streams = [stream(s) for s in seeds]
+        configs = [seeded(self.config, s) for s in seeds]
         self.batch = Batch(configs, event_lag=0)  # rewards need each frame's events at once
         assert self.batch.order == list(range(self.num_envs))  # equal keys keep their order
         self._frame = 0
