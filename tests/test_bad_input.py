@@ -44,9 +44,9 @@ CASES = [
     (["table", "--out", "{tmp}/t", "--config", "seeds = 0"], "seeds"),
     (["arena", "--out", "{tmp}/a", "--config", 'robots = "four"'], "'four'"),
     (["table", "--out", "{tmp}/t", "--robot-counts", "1000"], "1000"),
-    (["table", "--out", "{tmp}/t", "--robot-counts", "0"], "robot_counts"),
+    (["table", "--out", "{tmp}/t", "--robot-counts", "0"], "--robot-counts must"),
     (["table", "--out", "{tmp}/t", "--speeds", "-3"], "-3"),
-    (["table", "--out", "{tmp}/t", "--workers", "0"], "workers"),
+    (["table", "--out", "{tmp}/t", "--workers", "0"], "--workers must"),
     (["table", "--out", "{tmp}/t", "--scheduler", "notanaddress"], "notanaddress"),
     (["sensitivity", "--out", "{tmp}/s", "--workers", "0"], "workers"),
     (["calibrate", "--out", "{tmp}/c", "--scheduler", "nowhere"], "nowhere"),
@@ -59,11 +59,79 @@ CASES = [
     (["table", "--out", "{tmp}/t", "--config", '[vision]\n"recognition.window_frames" = 4.0'],
      "window_frames"),
     (["arena", "--out", "{tmp}/a", "--config", '[vision]\n"dsn.delta_c" = 1.0'], "delta_c"),
-    (["arena", "--out", "{tmp}/a", "--model", "lgmd3"], "lgmd3"),
+    (["arena", "--out", "{tmp}/a", "--model", "lgmd3"], "--model must be one of"),
     (["video", "{tmp}/missing.mp4", "--out", "{tmp}/v"], "missing.mp4"),
     (["arena", "--out", "{tmp}/a", "--config", "{tmp}/none.toml"], "none.toml"),
     (["arena", "--out", "{tmp}/a", "--rerun", "{tmp}/r.rrd", "--rerun-window", "soon"], "soon"),
+    (["arena", "--out", "{tmp}/a", "--rerun", "{tmp}/r.rrd", "--rerun-every", "0"],
+     "--rerun-every"),
+    (["arena", "--out", "{tmp}/a", "--rerun", "{tmp}/r.rrd", "--rerun-robot", "9"],
+     "--rerun-robot"),
+    (["openloop", "--pattern", "looming", "--out", "{tmp}/o", "--rerun", "{tmp}/r.rrd",
+      "--rerun-every", "0"], "--rerun-every"),
+    (["video", "{file}", "--out", "{tmp}/v", "--fps", "0"], "--fps must"),
 ]
+
+# A grid that names one value twice would run one trial and count it twice.
+_GRID = ["table", "--out", "{tmp}/t", "--minutes", "0.05", "--workers", "1"]
+DUPLICATES = [
+    ([*_GRID, "--models", "lgmd2", "lgmd2", "--robot-counts", "4", "--speeds", "10"],
+     "--models lists 'lgmd2' twice"),
+    ([*_GRID, "--models", "lgmd2", "--robot-counts", "4", "--speeds", "10", "10"],
+     "--speeds lists 10 twice"),
+    ([*_GRID, "--models", "lgmd2", "--robot-counts", "4", "--speeds", "10", "6", "10.0"],
+     "--speeds lists 10 twice"),
+    ([*_GRID, "--models", "lgmd2", "--robot-counts", "3", "3", "--speeds", "10"],
+     "--robot-counts lists 3 twice"),
+    ([*_GRID, "--config", 'models = ["lgmd2", "lgmd2"]\nrobot_counts = [4]\nspeeds = [10]'],
+     "error: models lists 'lgmd2' twice"),
+    ([*_GRID, "--config", 'models = ["lgmd2"]\nrobot_counts = [4]\nspeeds = [10, 10.0]'],
+     "error: speeds lists 10 twice"),
+    ([*_GRID, "--config", 'models = ["lgmd2"]\nrobot_counts = [4, 4]\nspeeds = [10]'],
+     "error: robot_counts lists 4 twice"),
+    (["sensitivity", "--out", "{tmp}/s", "--minutes", "0.02", "--trajectories", "2",
+      "--workers", "1", "--models", "lgmd2", "lgmd2"], "--models lists 'lgmd2' twice"),
+]
+
+# A value typed as a flag is named as the flag; from a --config file, as its key.
+NAMES = [
+    (["arena", "--out", "{tmp}/a", "--speed", "99999"], "--speed must"),
+    (["arena", "--out", "{tmp}/a", "--robots", "0"], "--robots must"),
+    (["arena", "--out", "{tmp}/a", "--minutes", "0"], "--minutes must"),
+    (["arena", "--out", "{tmp}/a", "--seed", "-1"], "--seed must"),
+    (["arena", "--out", "{tmp}/a", "--texture", "plaid"], "--texture must"),
+    (["arena", "--out", "{tmp}/a", "--config", "speed_cm_s = 99"], "error: speed_cm_s must"),
+    (["arena", "--out", "{tmp}/a", "--config", "speed = 99"], "error: speed must"),
+    (["table", "--out", "{tmp}/t", "--first-seed", "-1"], "--first-seed must"),
+    (["table", "--out", "{tmp}/t", "--seeds", "0"], "--seeds must"),
+    (["table", "--out", "{tmp}/t", "--minutes", "0"], "--minutes must"),
+    (["table", "--out", "{tmp}/t", "--models", "lgmd3"], "--models: unknown model 'lgmd3'"),
+    (["table", "--out", "{tmp}/t", "--speeds", "99"], "--speeds must"),
+    (["table", "--out", "{tmp}/t", "--config", "first_seed = -1"], "error: first_seed must"),
+    (["table", "--out", "{tmp}/t", "--config", "minutes = 0"], "error: minutes must"),
+    (["table", "--out", "{tmp}/t", "--config", 'models = ["lgmd3"]'],
+     "error: models: unknown model 'lgmd3'"),
+    (["openloop", "--pattern", "looming", "--out", "{tmp}/o", "--repeats", "0"],
+     "--repeats must"),
+    (["openloop", "--pattern", "looming", "--out", "{tmp}/o", "--seed", "-1"], "--seed must"),
+    (["openloop", "--pattern", "looming", "--out", "{tmp}/o", "--speed", "999"], "--speed must"),
+    (["openloop", "--pattern", "looming", "--out", "{tmp}/o", "--stop-gap", "99"],
+     "--stop-gap must"),
+    (["openloop", "--pattern", "looming", "--out", "{tmp}/o", "--model", "lgmd3"],
+     "--model must"),
+    (["openloop", "--pattern", "spiral", "--out", "{tmp}/o"], "--pattern: unknown pattern"),
+    (["angular", "--out", "{tmp}/o", "--repeats", "0"], "--repeats must"),
+    (["angular", "--out", "{tmp}/o", "--speed", "0"], "--speed must"),
+    (["sensitivity", "--out", "{tmp}/s", "--trajectories", "0"], "--trajectories must"),
+    (["sensitivity", "--out", "{tmp}/s", "--minutes", "0"], "--minutes must"),
+    (["sensitivity", "--out", "{tmp}/s", "--robots", "0"], "--robots must"),
+    (["sensitivity", "--out", "{tmp}/s", "--speed", "99"], "--speed must"),
+    (["sensitivity", "--out", "{tmp}/s", "--seed", "-1"], "--seed must"),
+    (["sensitivity", "--out", "{tmp}/s", "--models", "lgmd3"], "--models: unknown model"),
+    (["calibrate", "--out", "{tmp}/c", "--repeats", "0"], "--repeats must"),
+    (["video", "{file}", "--out", "{tmp}/v", "--model", "lgmd3"], "--model must"),
+]
+CASES += DUPLICATES + NAMES
 
 
 @pytest.mark.parametrize("argv, needle", CASES, ids=[" ".join(a[:1] + a[-2:]) for a, _ in CASES])
@@ -80,8 +148,8 @@ def test_bad_input_is_one_line_before_any_work(tmp_path, capsys, argv, needle):
     assert err.startswith("synvis: error: ") and err.count("\n") == 1, err
     assert needle.format(tmp=tmp_path, file=plain) in err, err
     assert plain.read_text() == "keep me"
-    made = [p for p in tmp_path.rglob("*") if p.is_file() and p.name not in ("plain.txt", "bad.toml")]
-    assert not made  # no work done: no trial, no figure, no probe left behind
+    made = [p for p in tmp_path.rglob("*") if p.name not in ("plain.txt", "bad.toml")]
+    assert not made  # no work done: no trial, no figure, no probe, no folder left behind
 
 
 def test_resume_over_a_damaged_trial_file_runs_it_again(tmp_path, capsys):

@@ -11,7 +11,7 @@ import math
 from runs.errors import UserError
 
 __all__ = ["TABLE_HINTS", "integer", "integers", "names", "number", "numbers", "positive_seconds",
-           "runner"]
+           "relabel", "runner"]
 
 #: Settings of one trial that a table file may not hold: a table runs a grid.
 TABLE_HINTS = {
@@ -53,11 +53,28 @@ def _items(name: str, value, what: str) -> list:
     return list(value)
 
 
+def _shown(item) -> str:
+    """A list item as the user would type it: 10 for 10.0, 'lgmd2' quoted."""
+    if isinstance(item, float) and item.is_integer():
+        return str(int(item))
+    return repr(item)
+
+
+def _distinct(name: str, items) -> None:
+    # a repeated value would run one trial and count it twice
+    seen = set()
+    for item in items:
+        if item in seen:  # 10 == 10.0: the same speed
+            raise UserError(f"{name} lists {_shown(item)} twice")
+        seen.add(item)
+
+
 def integers(name: str, value, low: int, high: int) -> tuple[int, ...]:
     items = _items(name, value, f"ints in [{low}, {high}]")
     for item in items:
         if not _is_int(item) or not low <= item <= high:
             raise UserError(f"{name} must be a list of ints in [{low}, {high}], got {value!r}")
+    _distinct(name, items)
     return tuple(items)
 
 
@@ -67,16 +84,29 @@ def numbers(name: str, value, low: float, high: float, unit: str = "") -> tuple[
         if not _is_number(item) or not low <= item <= high:
             raise UserError(f"{name} must be a list of numbers in [{low:g}, {high:g}]{unit}, "
                             f"got {value!r}")
-    return tuple(float(v) for v in items)
+    items = [float(v) for v in items]
+    _distinct(name, items)
+    return tuple(items)
 
 
 def names(name: str, value, allowed) -> tuple[str, ...]:
     items = _items(name, value, f"names ({', '.join(allowed)})")
+    what = name.lstrip("-").rstrip("s").replace("_", " ")
     for item in items:
         if item not in allowed:
-            raise UserError(f"{name}: unknown {name.rstrip('s')} {item!r}; choose from "
-                            f"{', '.join(allowed)}")
+            raise UserError(f"{name}: unknown {what} {item!r}; choose from {', '.join(allowed)}")
+    _distinct(name, items)
     return tuple(items)
+
+
+def relabel(error: Exception, labels: dict[str, str]) -> UserError:
+    """``error``'s one line with the setting it begins with named as the user gave it:
+    ``labels`` maps a setting's internal key to its flag (or to its key in a file)."""
+    text = str(error)
+    for key, label in labels.items():
+        if text.startswith((f"{key} ", f"{key}:")):
+            return UserError(label + text[len(key):])
+    return UserError(text)
 
 
 def runner(workers, scheduler, prefix: str = "") -> None:

@@ -92,6 +92,8 @@ def _cmd_calibrate(args) -> int:
     from runs.fidelity.claims import claim_families, claim_names
     from runs.execution.parallel import executor, write_json_atomic
 
+    from runs.cli import checks
+
     _require("optuna", "calibrate")
     _check_runner(args)
     if not 1 <= args.trials <= 100_000:
@@ -101,7 +103,7 @@ def _cmd_calibrate(args) -> int:
     try:
         spec = BankSpec(repeats=args.repeats, seed=args.seed)
     except ValueError as error:
-        raise UserError(str(error)) from None
+        raise checks.relabel(error, {"repeats": "--repeats", "seed": "--seed"}) from None
     out = _out_dir(args.out)
     from runs.execution.progress import announce_compile
 
@@ -150,18 +152,19 @@ def _cmd_sensitivity(args) -> int:
     from runs.cli.settings import trial_config
     from runs.experiments.table import MODELS
 
+    from runs.cli import checks
+
     _require("SALib", "sensitivity")
     _check_runner(args)
-    models = tuple(args.models or MODELS)
-    for model in models:
-        if model not in MODELS:
-            raise UserError(f"unknown model {model!r}; choose one of {', '.join(MODELS)}")
+    models = checks.names("--models", args.models, MODELS) if args.models else MODELS
     if not 2 <= args.trajectories <= 1000:
         raise UserError(f"--trajectories must be in [2, 1000], got {args.trajectories}")
     profile = profile_of(args)
-    base = trial_config(**{**profile["trial"], "robots": args.robots, "speed_cm_s": args.speed,
-                           "minutes": args.minutes, "seed": args.seed,
-                           "vision": profile["vision"]})
+    labels = {"robots": "--robots", "speed_cm_s": "--speed", "minutes": "--minutes",
+              "seed": "--seed"}
+    base = trial_config(labels, **{**profile["trial"], "robots": args.robots,
+                                   "speed_cm_s": args.speed, "minutes": args.minutes,
+                                   "seed": args.seed, "vision": profile["vision"]})
     out = _out_dir(args.out)
     t0 = time.perf_counter()
     results = sensitivity_report.run_screening(out, models, args.trajectories, args.seed, base,

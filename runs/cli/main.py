@@ -15,14 +15,14 @@ def _cmd_video(args) -> int:
     from runs.execution.outputs import writable_dir
     from runs.experiments.video import run_video
 
+    from runs.cli import checks
+
     params = _vision_params(args.model, profile_of(args)["vision"])
     if not pathlib.Path(args.file).is_file():
         raise UserError(f"video file not found: {args.file!r}")
-    writable_dir(args.out)
     if args.fps is not None:
-        from runs.cli import checks
-
         checks.number("--fps", args.fps, 1, 1000)
+    writable_dir(args.out)
     info = run_video(args.file, args.out, params, native=args.native, fps=args.fps)
     print(f"{info['frames']} frames ({info['size'][0]} x {info['size'][1]}, "
           f"{info['fps']:g} fps from {info['fps_source']}), "
@@ -34,10 +34,12 @@ def _cmd_video(args) -> int:
 def _vision_params(model, overrides=None):
     import neural
 
+    from runs.cli.checks import relabel
+
     try:
         return neural.with_overrides(neural.VisionParams(model=model), overrides or {})
     except ValueError as error:
-        raise UserError(str(error)) from None
+        raise relabel(error, {"model": "--model"}) from None
 
 
 def profile_of(args) -> dict:

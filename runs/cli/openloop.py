@@ -30,17 +30,34 @@ def _summary(course) -> str:
     return "  ".join(f"{name} {m:6.1f}" for name, m in zip(neural.NEURONS, means))
 
 
+#: The flag of each value the open-loop checks name by its key.
+_FLAGS = {"speed": "--speed", "repeats": "--repeats", "seed": "--seed", "model": "--model"}
+
+
 def _checked_args(args) -> Scene:
-    """Check every value before any work or any file; returns the scene."""
-    if getattr(args, "pattern", None) is not None:
-        check_pattern(args.pattern)
-    if args.speed is not None:
-        check_speed(args.speed)
-    check_repeats(args.repeats)
-    check_seed(args.seed)
-    vision_params(args.model, Scene().fps, _profile_vision(args))
-    if not is_finite_number(args.stop_gap) or not 0 <= args.stop_gap < 40:
-        raise ValueError(f"stop gap must be in [0, 40) cm, got {args.stop_gap!r}")
+    """Check every value before any work or any file; returns the scene. A bad value
+    is a UserError naming its flag."""
+    from runs.cli.checks import relabel
+
+    try:
+        if getattr(args, "pattern", None) is not None:
+            try:
+                check_pattern(args.pattern)
+            except ValueError as error:
+                raise ValueError(f"--pattern: {error}") from None
+        if args.speed is not None:
+            check_speed(args.speed)
+        check_repeats(args.repeats)
+        check_seed(args.seed)
+        vision_params(args.model, Scene().fps, _profile_vision(args))
+        if not is_finite_number(args.stop_gap) or not 0 <= args.stop_gap < 40:
+            raise ValueError(f"--stop-gap must be in [0, 40) cm, got {args.stop_gap!r}")
+        if args.rerun:
+            from runs.recording.observers import check_every
+
+            check_every(args.rerun_every)
+    except ValueError as error:
+        raise relabel(error, _FLAGS) from None
     from runs.execution.outputs import writable_dir, writable_file
 
     if args.rerun:

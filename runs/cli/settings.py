@@ -44,10 +44,13 @@ def load_toml(path, allowed: set[str]) -> dict:
     return data
 
 
-def trial_config(**settings) -> TrialConfig:
-    """A TrialConfig, with its ValueError turned into a one-line user error."""
+def trial_config(labels=None, **settings) -> TrialConfig:
+    """A TrialConfig, with its ValueError turned into a one-line user error naming
+    the setting as ``labels`` ({field: flag or file key}) say the user gave it."""
+    from runs.cli.checks import relabel
+
     vision = settings.pop("vision", None) or {}
     try:
         return TrialConfig(**settings, vision=tuple(vision.items()))
     except (ValueError, TypeError) as error:
-        raise UserError(str(error)) from None
+        raise relabel(error, labels or {}) from None

@@ -19,22 +19,36 @@ def _cmd_demo(args) -> int:
     profile = profile_of(args)
     fields = {**demo.DEMO.to_dict(), **profile["trial"], "vision": profile["vision"]}
     config = trial_config(**fields)
+    _check_observer(args, config)
     writable_dir(args.out)
     with _observed(args, config) as observer:
         demo.run_demo(args.out, observer=observer, layers_of=_layers_of(args), config=config)
     return 0
 
 
-@contextlib.contextmanager
-def _observed(args, config):
-    """The trial observer of --rerun / --video, closed at the end; None without them
-    (then nothing is imported and the trial pays nothing)."""
+def _check_observer(args, config) -> None:
+    """The values and paths of --rerun / --video, before --out is made."""
+    if not (args.rerun or args.video):
+        return
     from runs.execution.outputs import writable_file
+    from runs.recording.observers import check_every, check_robot
 
+    try:
+        check_robot(args.rerun_robot, config)
+        check_every(args.rerun_every)
+    except ValueError as error:
+        raise UserError(str(error)) from None
+    _rerun_window(args.rerun_window)
     if args.video:
         writable_file(args.video, "--video", (".mp4",))
     if args.rerun:
         writable_file(args.rerun, "--rerun", (".rrd",))
+
+
+@contextlib.contextmanager
+def _observed(args, config):
+    """The trial observer of --rerun / --video (checked by _check_observer), closed at
+    the end; None without them (then nothing is imported and the trial pays nothing)."""
     from runs.execution.progress import trial_progress
 
     parts = [part for part in (trial_progress(config),) if part is not None]
@@ -105,12 +119,17 @@ TRIAL_OPTIONS = {  # CLI destination -> TrialConfig field
 }
 
 
-def _settings(args, allowed_extra=(), grid_hints=None) -> tuple[dict, dict]:
-    """Merge defaults < TOML file < explicit flags; returns (trial fields, command options).
+def _flag(dest: str) -> str:
+    return "--" + dest.replace("_", "-")
+
+
+def _settings(args, allowed_extra=(), grid_hints=None) -> tuple[dict, dict, dict]:
+    """Merge defaults < TOML file < explicit flags; returns (trial fields, command options,
+    labels): labels name each setting as the user gave it, {key: flag or file key}.
     ``grid_hints``: {key: what to write instead} of the file keys a grid command refuses."""
     from runs.cli.settings import load_toml
 
-    file = {}
+    file, labels = {}, {}
     if args.config:
         allowed = set(TRIAL_OPTIONS.values()) | set(TRIAL_OPTIONS) | set(allowed_extra)
         file = load_toml(args.config, allowed)
@@ -128,20 +147,23 @@ def _settings(args, allowed_extra=(), grid_hints=None) -> tuple[dict, dict]:
             trial[key] = value
         elif key in TRIAL_OPTIONS:
             trial[TRIAL_OPTIONS[key]] = value
+            labels[TRIAL_OPTIONS[key]] = key
         else:
             options[key] = value
     for dest, field in TRIAL_OPTIONS.items():
         value = getattr(args, dest, None)
         if value is not None:
             trial[field] = value
+            labels[field] = _flag(dest)
     for dest in allowed_extra:
         value = getattr(args, dest, None)
         if value is not None:
             options[dest] = value
+            labels[dest] = _flag(dest)
     vision = {**profile["vision"], **file.get("vision", {})}
     if vision:
         trial["vision"] = vision
-    return trial, options
+    return trial, options, labels
 
 
 def _cmd_arena(args) -> int:
@@ -149,8 +171,9 @@ def _cmd_arena(args) -> int:
     from runs.execution.outputs import writable_dir
     from runs.cli.settings import trial_config
 
-    fields, _ = _settings(args)
-    config = trial_config(**fields)
+    fields, _, labels = _settings(args)
+    config = trial_config(labels, **fields)
+    _check_observer(args, config)
     writable_dir(args.out)
     with _observed(args, config) as observer:
         summary = run_arena(config, args.out, frames=not args.no_frames, observer=observer,
@@ -174,47 +197,54 @@ def _print_summary(summary) -> None:
           f"SR2 = ALR/(ALR+ATR+CwR) = {pct(summary['sr2'])}")
 
 
-def _table_grid(fields, options) -> dict:
-    """The table's grid and runner settings, every value checked before any trial."""
+def _table_grid(fields, options, labels) -> dict:
+    """The table's grid and runner settings, every value checked before any trial
+    and named as the user gave it (``labels``, from _settings)."""
     from runs.cli import checks
     from runs.experiments.table import MODELS, ROBOTS, SPEEDS
 
-    seeds = checks.integer("seeds", options.get("seeds", 1), 1, 100_000)
+    def label(key):
+        return labels.get(key, key)
+
+    seeds = checks.integer(label("seeds"), options.get("seeds", 1), 1, 100_000)
     grid = {
         "seeds": seeds,
-        "first_seed": checks.integer("first_seed", options.get("first_seed", 1), 0,
+        "first_seed": checks.integer(label("first_seed"), options.get("first_seed", 1), 0,
                                      2**31 - 1 - seeds),
-        "models": checks.names("models", options.get("models", list(MODELS)), MODELS),
-        "robots": checks.integers("robot_counts", options.get("robot_counts", list(ROBOTS)),
-                                  1, 64),
-        "speeds": checks.numbers("speeds", options.get("speeds", list(SPEEDS)), 0, 35, " cm/s"),
+        "models": checks.names(label("models"), options.get("models", list(MODELS)), MODELS),
+        "robots": checks.integers(label("robot_counts"),
+                                  options.get("robot_counts", list(ROBOTS)), 1, 64),
+        "speeds": checks.numbers(label("speeds"), options.get("speeds", list(SPEEDS)), 0, 35,
+                                 " cm/s"),
         "workers": options.get("workers"),
         "scheduler": options.get("scheduler"),
         "minutes": fields.get("minutes", 1.0),  # TrialConfig's default
     }
-    checks.runner(grid["workers"], grid["scheduler"])
+    if grid["workers"] is not None:
+        checks.integer(label("workers"), grid["workers"], 1, 1024)
+    checks.runner(None, grid["scheduler"])
     return grid
 
 
 def _cmd_table(args) -> int:
     import time
 
-    from runs.cli.checks import TABLE_HINTS
+    from runs.cli.checks import TABLE_HINTS, relabel
     from runs.execution.outputs import writable_dir
     from runs.cli.settings import trial_config
     from runs.experiments.table import run_table, table_configs
 
-    fields, options = _settings(args, ("seeds", "first_seed", "workers", "scheduler", "models",
-                                       "robot_counts", "speeds"), TABLE_HINTS)
-    base = trial_config(**{k: v for k, v in fields.items()
-                           if k not in ("model", "robots", "speed_cm_s", "seed")})
-    grid = _table_grid(fields, options)
+    fields, options, labels = _settings(args, ("seeds", "first_seed", "workers", "scheduler",
+                                               "models", "robot_counts", "speeds"), TABLE_HINTS)
+    base = trial_config(labels, **{k: v for k, v in fields.items()
+                                   if k not in ("model", "robots", "speed_cm_s", "seed")})
+    grid = _table_grid(fields, options, labels)
     try:  # every trial of the grid is a valid config before the first one starts
         table_configs(grid["minutes"], grid["seeds"], models=grid["models"],
                       robots=grid["robots"], speeds=grid["speeds"], base=base,
                       first_seed=grid["first_seed"])
     except ValueError as error:
-        raise UserError(str(error)) from None
+        raise relabel(error, labels) from None
     writable_dir(args.out)
     t0 = time.perf_counter()
     rows, files = run_table(args.out, minutes=grid["minutes"], seeds=grid["seeds"],
