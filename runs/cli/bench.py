@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import pathlib
 
 from runs.errors import UserError
@@ -47,6 +46,7 @@ def _tables(args):
 def _cmd_bench(args) -> int:
     from runs import bench
     from runs.bench import batch as bench_batch
+    from runs.execution.outputs import dumps_json
     from runs.execution.progress import announce_compile
 
     if args.trials is None:
@@ -81,7 +81,7 @@ def _cmd_bench(args) -> int:
         result = {"loop": bench.bench_loop(bench.COUNTS, args.frames)}
         print(bench.format_loop(result["loop"]), flush=True)
     if args.json:
-        pathlib.Path(args.json).write_text(json.dumps(result, indent=2))
+        pathlib.Path(args.json).write_text(dumps_json(result, indent=2))
         print(f"wrote {args.json}")
     if args.plot:
         print(f"wrote {args.plot}")

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import pathlib
 import sys
 
@@ -28,6 +27,7 @@ def _require(module: str, extra: str) -> None:
 
 def _cmd_explain(args) -> int:
     import arena
+    from runs.execution.outputs import dumps_json
     from runs.fidelity import explain
 
     if args.rules not in arena.RULE_SET_NAMES:
@@ -46,7 +46,7 @@ def _cmd_explain(args) -> int:
     print(explain.format_summary(stats, title))
     png = out / "explain.png"
     explain.plot_explain(rows, stats, png, title)
-    (out / "explain.json").write_text(json.dumps(stats, indent=1))
+    (out / "explain.json").write_text(dumps_json(stats, indent=1))
     print(f"wrote {png} and {out / 'explain.json'}"
           + (f" and {out / 'counterfactual.csv'}" if fired is not None else ""))
     return 0
@@ -91,7 +91,6 @@ def _cmd_calibrate(args) -> int:
     from runs.fidelity.bank import BankSpec
     from runs.fidelity.claims import claim_families, claim_names
     from runs.execution.parallel import executor, write_json_atomic
-
     from runs.cli import checks
 
     _require("optuna", "calibrate")
@@ -151,7 +150,6 @@ def _cmd_sensitivity(args) -> int:
     from runs.cli import profile_of
     from runs.cli.settings import trial_config
     from runs.experiments.table import MODELS
-
     from runs.cli import checks
 
     _require("SALib", "sensitivity")

@@ -1,4 +1,4 @@
-"""Output paths, checked before any work starts, and files written whole.
+"""Output paths, checked before any work starts, files written whole, strict JSON.
 
 Every command checks each path it will write (``--out``, ``--rerun``,
 ``--video``, ``--json``, ``--plot``) before its first trial: a folder is
@@ -11,13 +11,17 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import pathlib
 import tempfile
 
+import numpy as np
+
 from runs.errors import UserError
 
-__all__ = ["file_mode", "writable_dir", "writable_file", "write_json_atomic", "write_text_atomic"]
+__all__ = ["dumps_json", "file_mode", "writable_dir", "writable_file", "write_json_atomic",
+           "write_text_atomic"]
 
 
 def _reason(error: OSError) -> str:
@@ -85,5 +89,27 @@ def write_text_atomic(path, text: str) -> None:
         raise
 
 
+def _finite(data):
+    """``data`` with every non-finite float (NaN, inf; numpy's too) as None and numpy
+    scalars and arrays as Python numbers and lists."""
+    if isinstance(data, dict):
+        return {key: _finite(value) for key, value in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [_finite(value) for value in data]
+    if isinstance(data, np.ndarray):
+        return _finite(data.tolist())
+    if isinstance(data, np.generic):
+        data = data.item()
+    if isinstance(data, float) and not math.isfinite(data):
+        return None
+    return data
+
+
+def dumps_json(data, **options) -> str:
+    """Strict JSON text of ``data`` (``options``: json.dumps's indent, sort_keys):
+    null where a number is NaN or infinite, which no strict parser reads."""
+    return json.dumps(_finite(data), allow_nan=False, **options)
+
+
 def write_json_atomic(path, data) -> None:
-    write_text_atomic(path, json.dumps(data, indent=1, sort_keys=True))
+    write_text_atomic(path, dumps_json(data, indent=1, sort_keys=True))

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import json
 import pathlib
 
 import numpy as np
@@ -11,6 +10,7 @@ import numpy as np
 import neural
 
 from runs.experiments.onsets import EXPLAIN_COLUMNS
+from runs.execution.outputs import dumps_json
 from runs.execution.progress import announce_compile
 from runs.experiments.trial import TrialConfig, TrialResult, run_trial
 
@@ -69,7 +69,7 @@ def run_arena(config: TrialConfig, out_dir, frames=True, observer=None, layers_o
     announce_compile()
     result = run_trial(config, records=frames, observer=observer, layers_of=layers_of)
     summary = result.summary()
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
+    (out_dir / "summary.json").write_text(dumps_json(summary, indent=1))
     write_events(out_dir / "events.csv", result)
     if frames:
         write_frames(out_dir / "frames.parquet", result)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import itertools
-import json
 import math
 import os
 import pathlib
@@ -15,11 +14,12 @@ import numpy as np
 
 import neural
 from runs.errors import UserError
+from runs.execution.outputs import dumps_json
 from runs.recording.plots import plot_potentials
 from runs.execution.progress import announce_compile, bar
 
-__all__ = ["VideoSource", "open_video", "read_gray_video", "run_video", "write_gray_video",
-           "write_neuron_csv"]
+__all__ = ["VideoSource", "check_video", "open_video", "read_gray_video", "run_video",
+           "write_gray_video", "write_neuron_csv"]
 
 COLUMNS = ("frame", "time_s", *neural.NEURONS, *(f"spikes_{n}" for n in neural.NEURONS),
            "pattern", "collision")
@@ -78,6 +78,18 @@ def open_video(path, size=(99, 72), native=False) -> VideoSource:
     return VideoSource(path, size, native)
 
 
+def check_video(path) -> None:
+    """A one-line error, before any output, for a file that is no video: no frame
+    can be read, or only one (OpenCV opens a still image, a PNG or a JPEG, as a
+    sequence of one frame, at a made-up 25 fps)."""
+    with open_video(path) as source:
+        frames = sum(1 for _ in itertools.islice(source, 2))
+    if frames == 0:
+        raise UserError(f"cannot read any frame from video {str(path)!r}")
+    if frames == 1:
+        raise UserError(f"{str(path)!r} is not a video: 1 frame")
+
+
 def read_gray_video(path, size=(99, 72), native=False) -> np.ndarray:
     """All frames of a video as (frames, H, W) uint8 gray; size is (width, height)."""
     with open_video(path, size, native) as source:
@@ -131,6 +143,7 @@ def run_video(path, out_dir, params: neural.VisionParams | None = None, native=F
               fps: float | None = None) -> dict:
     """Run one vision system over a video, frame by frame; write neurons.csv,
     neurons.json (the frame rate and its source, the frame counts) and neurons.png."""
+    check_video(path)
     params = params or neural.VisionParams()
     out_dir = pathlib.Path(out_dir)
     with open_video(path, native=native) as source:
@@ -162,7 +175,7 @@ def run_video(path, out_dir, params: neural.VisionParams | None = None, native=F
     write_neuron_csv(out_dir / "neurons.csv", potentials, spikes, patterns, collisions, rate)
     info = {"source": str(path), "frames": len(outs), "announced_frames": announced,
             "fps": rate, "fps_source": rate_source, "size": [w, h], "model": params.model}
-    (out_dir / "neurons.json").write_text(json.dumps(info, indent=1))
+    (out_dir / "neurons.json").write_text(dumps_json(info, indent=1))
     plot_potentials(out_dir / "neurons.png", potentials, spikes, params,
                     title=f"{pathlib.Path(path).name} ({w} x {h}, {rate:g} fps, {params.model})",
                     fps=rate)
