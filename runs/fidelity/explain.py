@@ -32,7 +32,8 @@ _TRANSLATION = ("translation_right", "translation_left")
 
 def load_onsets(out_dir, rules=None) -> tuple[dict, list[dict]]:
     """(summary, avoidance rows) of a ``synvis arena`` folder; each row's
-    ``class`` is its cause under ``rules`` (default: the first rule set)."""
+    ``class`` is its cause under ``rules`` (default: the first rule set).
+    events.csv must hold every event summary.json counts, no more, no fewer."""
     out_dir = pathlib.Path(out_dir)
     summary_path, events_path = out_dir / "summary.json", out_dir / "events.csv"
     for path in (summary_path, events_path):
@@ -41,18 +42,86 @@ def load_onsets(out_dir, rules=None) -> tuple[dict, list[dict]]:
     try:
         summary = json.loads(summary_path.read_text())
         with open(events_path, newline="") as handle:
-            rows = [r for r in csv.DictReader(handle) if r["event"] == "avoid"]
-    except (OSError, ValueError, KeyError) as error:
+            reader = csv.DictReader(handle)
+            header, rows = reader.fieldnames, list(reader)
+    except (OSError, ValueError) as error:
         raise UserError(f"cannot read {str(out_dir)!r}: {error}") from None
+    _check_summary(summary, summary_path)
     column = "cause" if rules in (None, "strict") else f"cause_{rules}"
-    if rows and column not in rows[0]:
-        raise UserError(f"{events_path} has no column {column!r} (rule sets: "
-                        f"{', '.join(c[6:] for c in rows[0] if c.startswith('cause_')) or 'none'})")
-    if rows and "window_LGMD1" not in rows[0]:
-        raise UserError(f"{events_path} has no onset columns: run 'synvis arena' again")
+    _check_header(header, events_path, column)
+    _check_rows(rows, header, events_path)
+    _check_counts(rows, header, summary, events_path, summary_path)
+    rows = [r for r in rows if r["event"] == "avoid"]
     for r in rows:
         r["class"] = r[column]
     return summary, rows
+
+
+_SUMMARY_KEYS = ("model", "robots", "speed_cm_s", "minutes", "seed", "counts")
+
+
+def _check_summary(summary, path) -> None:
+    if not isinstance(summary, dict):
+        raise UserError(f"{path} is not the summary of a 'synvis arena' run")
+    for key in _SUMMARY_KEYS:
+        if key not in summary:
+            raise UserError(f"{path} has no {key!r}: it is not the summary of a 'synvis arena' run")
+    if not isinstance(summary["counts"], dict):
+        raise UserError(f"{path}: 'counts' must be a table of counts, got {summary['counts']!r}")
+
+
+def _check_header(header, path, column) -> None:
+    from runs.experiments.arena_run import EVENT_COLUMNS
+    from runs.experiments.onsets import EXPLAIN_COLUMNS
+
+    if not header:
+        raise UserError(f"{path} is empty: the run that wrote it did not finish")
+    rule_sets = ", ".join(c[6:] for c in header if c.startswith("cause_")) or "none"
+    for name in (*EVENT_COLUMNS, column, *EXPLAIN_COLUMNS):
+        if name not in header:
+            hint = {column: f" (rule sets: {rule_sets})"}.get(name, ": run 'synvis arena' again")
+            raise UserError(f"{path} has no column {name!r}{hint}")
+
+
+def _check_rows(rows, header, path) -> None:
+    from runs.experiments.onsets import EXPLAIN_COLUMNS
+
+    blank = ("other", *(c for c in EXPLAIN_COLUMNS if not c.startswith("pattern_")))
+    for line, row in enumerate(rows, 2):  # line 1 is the header
+        if None in row or None in row.values():
+            raise UserError(f"{path}: line {line} does not have the header's {len(header)} "
+                            f"columns: the file is truncated or damaged")
+        for name in ("frame", "robot", *blank):
+            if name in blank and row[name] == "":  # blank but at avoidance onsets
+                continue
+            try:
+                float(row[name])
+            except ValueError:
+                raise UserError(f"{path}: line {line}: {name} {row[name]!r} is not a number: "
+                                f"the file is damaged") from None
+
+
+#: What each count of summary.json counts, as events.csv's rows say it.
+_KIND = {**{name: "avoidances" for name in CLASSES}, "reflex": "reflex turns"}
+
+
+def _check_counts(rows, header, summary, events_path, summary_path) -> None:
+    """Each count of summary.json (under every rule set it has) against the rows."""
+    expected = {"cause": summary["counts"]}
+    for name, counts in (summary.get("counts_by_rules") or {}).items():
+        if f"cause_{name}" in header:
+            expected[f"cause_{name}"] = counts
+    for column, counts in expected.items():
+        held = {}
+        for row in rows:
+            held[row[column]] = held.get(row[column], 0) + 1
+        for key in sorted(set(counts) | set(held)):
+            if held.get(key, 0) != counts.get(key, 0):
+                rules = "" if column == "cause" else f" under the {column[6:]} rules"
+                raise UserError(
+                    f"{events_path} holds {held.get(key, 0)} {key} {_KIND.get(key, 'contacts')}"
+                    f"{rules} but {summary_path} counts {counts.get(key, 0)}: the files are "
+                    f"from different runs or truncated")
 
 
 def _number(row, key):
