@@ -85,6 +85,19 @@ def test_arena_command_writes_summary_and_events(tmp_path, capsys):
     assert "SR1" in capsys.readouterr().out
 
 
+def test_arena_without_frames_removes_older_frames(tmp_path, capsys):
+    out = tmp_path / "a"
+    args = ["arena", "--robots", "2", "--minutes", "0.05", "--out", str(out)]
+    assert main(args) == 0
+    assert (out / "frames.parquet").is_file()
+    (out / "notes.txt").write_text("mine")
+    assert main([*args, "--seed", "4", "--no-frames"]) == 0
+    assert not (out / "frames.parquet").exists()  # it held the frames of seed 0
+    assert json.loads((out / "summary.json").read_text())["seed"] == 4
+    assert (out / "notes.txt").read_text() == "mine"
+    assert "frames.parquet" not in capsys.readouterr().out.splitlines()[-1]
+
+
 def test_arena_config_file(tmp_path):
     config = tmp_path / "c.toml"
     config.write_text('robots = 2\nminutes = 0.05\n[trial]\ntexture = "checkers"\n'
@@ -104,8 +117,8 @@ def test_arena_config_file(tmp_path):
 
 @pytest.mark.parametrize("argv, needle", [
     (["--model", "lgmd9"], "lgmd9"),
-    (["--robots", "0"], "robots"),
-    (["--speed", "-3"], "speed_cm_s"),
+    (["--robots", "0"], "--robots must"),
+    (["--speed", "-3"], "--speed must"),
     (["--texture", "plaid"], "plaid"),
     (["--config", "/nonexistent/x.toml"], "x.toml"),
 ])

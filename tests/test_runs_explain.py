@@ -2,6 +2,7 @@
 
 import csv
 import json
+import shutil
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -92,6 +93,82 @@ def test_explain_bad_input(argv, message, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err and err.count("\n") == 1
+
+
+def _copy(trial_dir, tmp_path):
+    out = tmp_path / "copy"
+    out.mkdir()
+    for name in ("summary.json", "events.csv"):
+        shutil.copy(trial_dir / name, out / name)
+    return out
+
+
+def _refused(out, capsys, *needles):
+    assert main(["explain", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("synvis: error: ") and err.count("\n") == 1, err
+    assert "Traceback" not in err and "KeyError" not in err
+    for needle in needles:
+        assert needle in err, err
+    assert not (out / "explain.json").exists() and not (out / "explain.png").exists()
+    return err
+
+
+def test_explain_refuses_events_that_disagree_with_the_summary(trial_dir, tmp_path, capsys):
+    out = _copy(trial_dir, tmp_path)
+    events = out / "events.csv"
+    text = events.read_text()
+    lines = text.splitlines(keepends=True)
+    events.write_text("")
+    _refused(out, capsys, f"{events} is empty")
+    events.write_text("".join(lines[:-3]))  # the last rows lost
+    _refused(out, capsys, str(events), f"but {out / 'summary.json'} counts",
+             "different runs or truncated")
+    events.write_text(text[:-25])  # cut in the middle of the last row
+    _refused(out, capsys, str(events), f"line {len(lines)}")
+    rows = list(csv.DictReader(open(trial_dir / "events.csv", newline="")))
+    first = next(r for r in rows if r["event"] == "avoid")
+    other = {"ALR": "ATR"}.get(first["cause"], "ALR")
+    first["cause"] = other  # the same rows labelled by another run
+    with open(events, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    summary = json.loads((out / "summary.json").read_text())
+    _refused(out, capsys, f"holds {summary['counts'][other] + 1} {other} avoidances",
+             f"counts {summary['counts'][other]}")
+
+
+@pytest.mark.parametrize("column", ["event", "cause", "frame", "window_LGMD1"])
+def test_explain_names_a_missing_column(trial_dir, tmp_path, capsys, column):
+    out = _copy(trial_dir, tmp_path)
+    rows = list(csv.DictReader(open(trial_dir / "events.csv", newline="")))
+    with open(out / "events.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=[c for c in rows[0] if c != column],
+                                extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    _refused(out, capsys, f"has no column {column!r}")
+
+
+def test_explain_names_what_the_summary_lacks(trial_dir, tmp_path, capsys):
+    out = _copy(trial_dir, tmp_path)
+    summary = json.loads((out / "summary.json").read_text())
+    del summary["counts"]
+    (out / "summary.json").write_text(json.dumps(summary))
+    _refused(out, capsys, f"{out / 'summary.json'} has no 'counts'")
+    (out / "summary.json").write_text("[1, 2]")
+    _refused(out, capsys, "summary.json")
+
+
+def test_explain_without_replay_removes_an_older_replay(trial_dir, tmp_path, capsys):
+    out = _copy(trial_dir, tmp_path)
+    (out / "counterfactual.csv").write_text("frame,robot,class\n")  # an earlier --counterfactual
+    (out / "notes.txt").write_text("mine")
+    assert main(["explain", str(out)]) == 0
+    assert not (out / "counterfactual.csv").exists()
+    assert (out / "notes.txt").read_text() == "mine"
+    assert "counterfactual.csv" not in capsys.readouterr().out
 
 
 def test_summarise_counts_each_class():

@@ -27,7 +27,7 @@ def _require(module: str, extra: str) -> None:
 
 def _cmd_explain(args) -> int:
     import arena
-    from runs.execution.outputs import dumps_json
+    from runs.execution.outputs import dumps_json, remove_stale
     from runs.fidelity import explain
 
     if args.rules not in arena.RULE_SET_NAMES:
@@ -47,6 +47,8 @@ def _cmd_explain(args) -> int:
     png = out / "explain.png"
     explain.plot_explain(rows, stats, png, title)
     (out / "explain.json").write_text(dumps_json(stats, indent=1))
+    if fired is None:  # an older replay would read as this run's
+        remove_stale(out, ("counterfactual.csv",))
     print(f"wrote {png} and {out / 'explain.json'}"
           + (f" and {out / 'counterfactual.csv'}" if fired is not None else ""))
     return 0

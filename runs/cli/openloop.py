@@ -72,6 +72,11 @@ def _profile_vision(args) -> dict:
     return profile_of(args)["vision"]
 
 
+#: What openloop writes with --pattern and with --all: each removes the other's.
+_SINGLE_FILES = ("course.csv", "course.png", "spikes.csv", "spikes.png")
+_GRID_FILES = ("spikes.csv", "fig5.png", "fig4.png")
+
+
 def _run_single(args, scene, out) -> list:
     from runs.recording.plots import plot_potentials, plot_spike_boxes
 
@@ -89,7 +94,7 @@ def _run_single(args, scene, out) -> list:
                      title=f"{args.pattern}, {speed:g} cm/s: spikes a course "
                            f"({course.repeats} repeats)")
     print(f"{args.pattern} at {speed:g} cm/s, mean spikes a course: {_summary(course)}")
-    return ["course.csv", "course.png", "spikes.csv", "spikes.png"]
+    return list(_SINGLE_FILES)
 
 
 def _run_all(args, scene, out) -> list:
@@ -110,7 +115,7 @@ def _run_all(args, scene, out) -> list:
                         courses[0].params)
     for (p, s), c in grid.items():
         print(f"{p:>9} {s:4g} cm/s: {_summary(c)}")
-    return ["spikes.csv", "fig5.png", "fig4.png"]
+    return list(_GRID_FILES)
 
 
 def _cmd_openloop(args) -> int:
@@ -133,6 +138,9 @@ def _cmd_openloop(args) -> int:
         raise UserError(str(error)) from None
     announce_compile()
     names = _run_all(args, scene, out) if args.all else _run_single(args, scene, out)
+    from runs.execution.outputs import remove_stale
+
+    remove_stale(out, [n for n in (*_SINGLE_FILES, *_GRID_FILES) if n not in names])
     print(f"wrote {', '.join(str(out / n) for n in names)} "
           f"in {time.perf_counter() - t0:.1f} s")
     return 0

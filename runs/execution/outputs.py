@@ -20,8 +20,8 @@ import numpy as np
 
 from runs.errors import UserError
 
-__all__ = ["dumps_json", "file_mode", "writable_dir", "writable_file", "write_json_atomic",
-           "write_text_atomic"]
+__all__ = ["dumps_json", "file_mode", "remove_stale", "writable_dir", "writable_file",
+           "write_json_atomic", "write_text_atomic"]
 
 
 def _reason(error: OSError) -> str:
@@ -62,6 +62,15 @@ def writable_file(path, flag: str, suffixes: tuple[str, ...] = ()) -> pathlib.Pa
         raise UserError(f"cannot write to {flag} {str(target)!r}: Permission denied")
     writable_dir(target.parent if str(target.parent) else ".", flag=f"{flag}'s folder")
     return target
+
+
+def remove_stale(folder, names) -> None:
+    """Remove the files ``names`` of ``folder`` that a command owns but this run does not
+    write, so that no older output stands beside the new ones as if it were theirs."""
+    for name in names:
+        path = pathlib.Path(folder) / name
+        if path.is_file() or path.is_symlink():
+            path.unlink()
 
 
 def file_mode() -> int:

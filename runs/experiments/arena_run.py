@@ -10,7 +10,7 @@ import numpy as np
 import neural
 
 from runs.experiments.onsets import EXPLAIN_COLUMNS
-from runs.execution.outputs import dumps_json
+from runs.execution.outputs import dumps_json, remove_stale
 from runs.execution.progress import announce_compile
 from runs.experiments.trial import TrialConfig, TrialResult, run_trial
 
@@ -63,7 +63,8 @@ def write_frames(path, result: TrialResult) -> None:
 
 
 def run_arena(config: TrialConfig, out_dir, frames=True, observer=None, layers_of=None) -> dict:
-    """Run one trial; write summary.json, events.csv and (``frames``) frames.parquet."""
+    """Run one trial; write summary.json, events.csv and (``frames``) frames.parquet,
+    removing an older frames.parquet when not ``frames``."""
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     announce_compile()
@@ -73,4 +74,6 @@ def run_arena(config: TrialConfig, out_dir, frames=True, observer=None, layers_o
     write_events(out_dir / "events.csv", result)
     if frames:
         write_frames(out_dir / "frames.parquet", result)
+    else:
+        remove_stale(out_dir, ("frames.parquet",))
     return summary
