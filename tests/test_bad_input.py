@@ -108,6 +108,7 @@ NAMES = [
     (["table", "--out", "{tmp}/t", "--models", "lgmd3"], "--models: unknown model 'lgmd3'"),
     (["table", "--out", "{tmp}/t", "--speeds", "99"], "--speeds must"),
     (["table", "--out", "{tmp}/t", "--config", "first_seed = -1"], "error: first_seed must"),
+    (["table", "--out", "{tmp}/t", "--config", 'scheduler = "nowhere"'], "error: scheduler must"),
     (["table", "--out", "{tmp}/t", "--config", "minutes = 0"], "error: minutes must"),
     (["table", "--out", "{tmp}/t", "--config", 'models = ["lgmd3"]'],
      "error: models: unknown model 'lgmd3'"),

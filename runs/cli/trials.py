@@ -222,7 +222,10 @@ def _table_grid(fields, options, labels) -> dict:
     }
     if grid["workers"] is not None:
         checks.integer(label("workers"), grid["workers"], 1, 1024)
-    checks.runner(None, grid["scheduler"])
+    try:
+        checks.runner(None, grid["scheduler"])
+    except UserError as error:  # it names the flag
+        raise checks.relabel(error, {"--scheduler": label("scheduler")}) from None
     return grid
 
 
