@@ -119,10 +119,6 @@ TRIAL_OPTIONS = {  # CLI destination -> TrialConfig field
 }
 
 
-def _flag(dest: str) -> str:
-    return "--" + dest.replace("_", "-")
-
-
 def _settings(args, allowed_extra=(), grid_hints=None) -> tuple[dict, dict, dict]:
     """Merge defaults < TOML file < explicit flags; returns (trial fields, command options,
     labels): labels name each setting as the user gave it, {key: flag or file key}.
@@ -154,12 +150,12 @@ def _settings(args, allowed_extra=(), grid_hints=None) -> tuple[dict, dict, dict
         value = getattr(args, dest, None)
         if value is not None:
             trial[field] = value
-            labels[field] = _flag(dest)
+            labels[field] = f"--{dest}"
     for dest in allowed_extra:
         value = getattr(args, dest, None)
         if value is not None:
             options[dest] = value
-            labels[dest] = _flag(dest)
+            labels[dest] = "--" + dest.replace("_", "-")
     vision = {**profile["vision"], **file.get("vision", {})}
     if vision:
         trial["vision"] = vision
@@ -220,12 +216,11 @@ def _table_grid(fields, options, labels) -> dict:
         "scheduler": options.get("scheduler"),
         "minutes": fields.get("minutes", 1.0),  # TrialConfig's default
     }
-    if grid["workers"] is not None:
-        checks.integer(label("workers"), grid["workers"], 1, 1024)
     try:
-        checks.runner(None, grid["scheduler"])
-    except UserError as error:  # it names the flag
-        raise checks.relabel(error, {"--scheduler": label("scheduler")}) from None
+        checks.runner(grid["workers"], grid["scheduler"])
+    except UserError as error:  # the scheduler's check names the flag
+        raise checks.relabel(error, {"workers": label("workers"),
+                                     "--scheduler": label("scheduler")}) from None
     return grid
 
 
