@@ -13,6 +13,10 @@ A closed-loop frame, as ``runs`` composes it::
     events = rec.update(world, ctrl)
 """
 
+from ._target import configure as _configure
+
+_configure()  # the kernels' CPU target, before any kernel module is imported
+
 from .behaviour import Behaviour
 from .behaviour_params import (
     AVOIDING,

@@ -6,6 +6,10 @@ Fu, Hu, Liu & Yue, Section II. Imports numpy and numba only.
 by one frame; ``VisionSystem`` holds the params and the state and calls it.
 """
 
+from neural._target import configure as _configure
+
+_configure()  # the kernels' CPU target, before any kernel module is imported
+
 from neural.coefficients import Coefficients
 from neural.params import (
     COMPARISONS,

@@ -11,6 +11,10 @@ render_scenes renders many independent scenes (a batch of trials stepped in
 lockstep) in one kernel call, each view the bits render_views gives of its scene.
 """
 
+from render._target import configure as _configure
+
+_configure()  # the kernels' CPU target, before any kernel module is imported
+
 from render.camera import Camera
 from render.hashing import as_key
 from render.views import render_scenes, render_views
