@@ -9,9 +9,11 @@ __all__ = ["FASTMATH", "ORDERED_FASTMATH", "kernel", "ordered_kernel"]
 # the input stays visible instead of being optimised away.
 FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
 
-# The same without 'reassoc', for loops with no reduction to vectorise:
-# there, 'reassoc' would let LLVM pick a summation order per compilation, and
-# a fresh compile and a load from the disk cache must give the same bits
+# The same without 'reassoc', for loops whose sums must keep their written
+# order: with 'reassoc' LLVM picks the order per compilation, and a kernel
+# called from another exists twice, compiled alone and as a copy inside its
+# caller; a fresh process runs the first, a process that loads the caller
+# from numba's disk cache the second. Both must give the same bits
 # (tests/test_runs_arena.py, ..._compiled_afresh_or_loaded_from_the_cache).
 ORDERED_FASTMATH = FASTMATH - {"reassoc"}
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from neural._jit import kernel
+from neural._jit import kernel, ordered_kernel
 from neural.lamina import flush
 from neural.state import DSN_MAP, F_OFF, F_ON, S_LGMD1, S_LGMD2
 
@@ -36,7 +36,7 @@ def lateral_rows(delayed, lateral):
             out[0] = src[0] + half * src[1]
 
 
-@kernel
+@ordered_kernel
 def dsn_sum(planes, delayed_on, delayed_off, offsets, w):
     """The spatial sum of Eq. 9 (ON + OFF Reichardt correlators along x;
     rightward is positive) over the image's ``w`` columns, offset by offset:
@@ -47,6 +47,12 @@ def dsn_sum(planes, delayed_on, delayed_off, offsets, w):
     the offsets as constants, so that each plane needs one base register;
     each row keeps the summation order of the one-row loops below (its tails
     too, in loops of their own), and with it their bits.
+
+    Compiled without 'reassoc' (neural._jit.ordered_kernel): with it LLVM
+    vectorised the row sums in an order of its own choosing, which differed
+    between this function compiled alone and its copy inside the vision
+    step, so a fresh compile and a load from numba's disk cache gave
+    different bits (tests/test_digest.py checks both).
     """
     h = planes.shape[1]
     f_on, f_off = planes[F_ON], planes[F_OFF]

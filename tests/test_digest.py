@@ -1,39 +1,42 @@
 """Refactors change no result: digests of trials, open-loop courses, a table and a
-video run, recorded before the architecture refactor (issue 13), must not move.
+video run must not move.
 
-A digest that changes on purpose (a model change) is re-recorded with
-``python tests/test_digest.py`` and the reason goes in the commit message.
+The kernels are compiled for one portable target per architecture
+(neural/_target.py), so the digests are those of the architecture, on every
+machine of it. A digest that changes on purpose (a model change) is
+re-recorded with ``python tests/test_digest.py`` and the reason goes in the
+commit message.
 """
 
+import concurrent.futures as cf
 import hashlib
 import json
+import multiprocessing
+import os
+import subprocess
 import sys
 
 import numpy as np
 import pytest
 
+from neural._target import kernel_target
 from runs.experiments.openloop import Scene, angular_sweep, openloop_grid
 from runs.fidelity.profile import load_profile
 from runs.experiments.trial import TrialConfig, run_trial
 
-#: {LLVM host CPU: digests}. numba compiles for the host CPU, and fastmath's
-#: contraction and reassociation may round differently on another vector unit.
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+#: {architecture: digests} of the portable kernels (neural._target.PORTABLE).
 EXPECTED = {
-    "rocketlake": {
-        "trial_literal": "7f625df9e6bea6fc",
-        "trial_calibrated": "f6b8e3441df8c8b3",
+    "x86_64": {
+        "trial_literal": "b5c50d0ecab7b7a1",
+        "trial_calibrated": "cf17c417d7acea4a",
         "trial_efference_7": "6781781ef3618a18",
-        "openloop": "5593ebe25724e129",
-        "angular": "944d8cdeb2588f8a",
+        "openloop": "fc778b31f2dd21b1",
+        "angular": "52c28fbf7b641789",
         "video": "56bc9d47a1ed4dbf",
     },
 }
-
-
-def host_cpu() -> str:
-    import llvmlite.binding
-
-    return llvmlite.binding.get_host_cpu_name()
 
 
 def _hash(*parts) -> str:
@@ -64,7 +67,7 @@ def _course(course) -> list:
 def digests() -> dict:
     calibrated = load_profile("calibrated")
     out = {
-        "trial_literal": _trial(TrialConfig(minutes=0.2, robots=4, speed_cm_s=10.0, seed=3)),
+        "trial_literal": _trial(LITERAL),
         "trial_calibrated": _trial(TrialConfig(minutes=0.2, robots=4, speed_cm_s=10.0, seed=4,
                                                **calibrated["trial"],
                                                vision=tuple(calibrated["vision"].items()))),
@@ -94,13 +97,39 @@ def _video() -> str:
         return _hash(open(f"{folder}/out/neurons.csv").read())
 
 
+def _expected() -> dict:
+    target = kernel_target()
+    if target["mode"] != "portable":
+        pytest.skip(f"kernels compiled for the host ({target['cpu']}): their results are "
+                    f"host-specific; unset SYNVIS_KERNELS to check the recorded digests")
+    if target["architecture"] not in EXPECTED:
+        pytest.skip(f"no digests recorded for {target['architecture']!r}: "
+                    f"python tests/test_digest.py prints them")
+    return EXPECTED[target["architecture"]]
+
+
 def test_results_are_unchanged():
-    cpu = host_cpu()
-    if cpu not in EXPECTED:
-        pytest.skip(f"no digests recorded for the CPU {cpu!r}: python tests/test_digest.py")
-    assert digests() == EXPECTED[cpu]
+    assert digests() == _expected()
+
+
+_LITERAL = "import tests.test_digest as d; print(d._trial(d.LITERAL))"
+LITERAL = TrialConfig(minutes=0.2, robots=4, speed_cm_s=10.0, seed=3)
+
+
+def test_a_cold_cache_a_warm_cache_and_a_pool_worker_agree(tmp_path):
+    # the first run after an install compiles the kernels in-process, every
+    # later run loads them from the disk cache, and a pool worker may do
+    # either: each must give the recorded bits
+    expected = _expected()["trial_literal"]
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    cold, warm = (subprocess.run([sys.executable, "-c", _LITERAL], env=env, cwd=ROOT,
+                                 capture_output=True, text=True, check=True).stdout.strip()
+                  for _ in range(2))
+    with cf.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        worker = pool.submit(_trial, LITERAL).result()
+    assert (cold, warm, worker) == (expected,) * 3
 
 
 if __name__ == "__main__":
-    json.dump({host_cpu(): digests()}, sys.stdout, indent=4)
+    json.dump({kernel_target()["architecture"]: digests()}, sys.stdout, indent=4)
     print()
