@@ -13,8 +13,10 @@ import math
 import pathlib
 
 import arena
+from runs.execution.outputs import write_json_atomic
 from runs.execution.parallel import run_trials
 from runs.experiments.trial import TrialConfig
+from runs.provenance import provenance
 
 __all__ = ["PAPER_SR", "table_configs", "table_rows", "wilson", "write_table"]
 
@@ -208,8 +210,9 @@ def _write_csv(path, rows, columns) -> None:
 
 
 def write_table(rows, out_dir, by_rules=None) -> dict:
-    """table.csv, table.md, table.png and timing.csv of ``rows`` (the first rule set); with
-    ``by_rules`` ({rule set: rows}), also table_rules.csv with every rule set."""
+    """table.csv, table.md, table.png, provenance.json (runs.provenance) and timing.csv of
+    ``rows`` (the first rule set); with ``by_rules`` ({rule set: rows}), also
+    table_rules.csv with every rule set."""
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = _sorted(rows)
@@ -223,7 +226,9 @@ def write_table(rows, out_dir, by_rules=None) -> dict:
         files["rules_csv"] = str(out_dir / "table_rules.csv")
     (out_dir / "table.md").write_text(_markdown(rows, by_rules))
     _plot(rows, out_dir / "table.png")
-    return {**files, "md": str(out_dir / "table.md"), "png": str(out_dir / "table.png")}
+    write_json_atomic(out_dir / "provenance.json", provenance())
+    return {**files, "md": str(out_dir / "table.md"), "png": str(out_dir / "table.png"),
+            "provenance": str(out_dir / "provenance.json")}
 
 
 def run_table(out_dir, minutes=60.0, seeds=1, workers=None, scheduler=None, resume=False,
