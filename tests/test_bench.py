@@ -30,6 +30,7 @@ def test_bench_command_writes_json(tmp_path, capsys):
     assert main(["bench", "loop", "--frames", "8", "--json", str(path)]) == 0
     data = json.loads(path.read_text())
     assert [r["n"] for r in data["loop"]] == list(bench.COUNTS)
+    assert data["provenance"]["kernels"]["mode"] in ("portable", "native")
     assert "robot-frames/s" in capsys.readouterr().out
     assert main(["bench", "neural", "--plot", str(tmp_path / "x.png")]) == 2
 

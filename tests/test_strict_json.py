@@ -70,3 +70,10 @@ def test_explain_json_holds_null_where_a_class_has_no_onset(written):
     stats = _strict((written / "arena" / "explain.json").read_text())
     empty = [name for name, entry in stats.items() if entry["onsets"] == 0]
     assert empty and all(stats[name]["dsn_spiking"] is None for name in empty)
+
+
+def test_calibrate_and_sensitivity_record_provenance(written):
+    for folder in ("calibrate", "sensitivity", "table"):
+        record = _strict((written / folder / "provenance.json").read_text())
+        assert {"synvis", "git", "python", "packages", "kernels"} == set(record)
+    assert "provenance" in _strict((written / "arena" / "summary.json").read_text())

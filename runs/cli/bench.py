@@ -81,7 +81,10 @@ def _cmd_bench(args) -> int:
         result = {"loop": bench.bench_loop(bench.COUNTS, args.frames)}
         print(bench.format_loop(result["loop"]), flush=True)
     if args.json:
-        pathlib.Path(args.json).write_text(dumps_json(result, indent=2))
+        from runs.provenance import provenance
+
+        pathlib.Path(args.json).write_text(dumps_json({**result, "provenance": provenance()},
+                                                      indent=2))
         print(f"wrote {args.json}")
     if args.plot:
         print(f"wrote {args.plot}")

@@ -13,6 +13,7 @@ from runs.experiments.onsets import EXPLAIN_COLUMNS
 from runs.execution.outputs import dumps_json, remove_stale
 from runs.execution.progress import announce_compile
 from runs.experiments.trial import TrialConfig, TrialResult, run_trial
+from runs.provenance import provenance
 
 __all__ = ["EVENT_COLUMNS", "event_columns", "run_arena", "write_events", "write_frames"]
 
@@ -69,7 +70,7 @@ def run_arena(config: TrialConfig, out_dir, frames=True, observer=None, layers_o
     out_dir.mkdir(parents=True, exist_ok=True)
     announce_compile()
     result = run_trial(config, records=frames, observer=observer, layers_of=layers_of)
-    summary = result.summary()
+    summary = {**result.summary(), "provenance": provenance()}
     (out_dir / "summary.json").write_text(dumps_json(summary, indent=1))
     write_events(out_dir / "events.csv", result)
     if frames:

@@ -11,6 +11,8 @@ import numpy as np
 from runs.fidelity import search_space
 from runs.fidelity.calibrate import best, family_score
 from runs.fidelity.claims import claim_families
+from runs.execution.outputs import write_json_atomic
+from runs.provenance import provenance
 
 __all__ = ["conflicts", "profile_toml", "write_outputs"]
 
@@ -168,9 +170,11 @@ def write_outputs(out_dir, records, names, seed) -> dict:
     out_dir = pathlib.Path(out_dir)
     literal, chosen = literal_record(records), best(records)
     files = {"profile": out_dir / "profile.toml", "report": out_dir / "report.md",
-             "candidates": out_dir / "candidates.csv", "figure": out_dir / "claims.png"}
+             "candidates": out_dir / "candidates.csv", "figure": out_dir / "claims.png",
+             "provenance": out_dir / "provenance.json"}
     files["profile"].write_text(profile_toml(chosen, len(records), seed))
     files["report"].write_text(report_markdown(records, names, seed, literal, chosen))
     _write_candidates(files["candidates"], records, names)
     _plot(files["figure"], records, names, literal, chosen)
+    write_json_atomic(files["provenance"], provenance())
     return {k: str(v) for k, v in files.items()}

@@ -12,6 +12,8 @@ import arena
 from runs.fidelity import sensitivity
 from runs.execution.parallel import run_trials
 from runs.experiments.trial import TrialConfig
+from runs.execution.outputs import write_json_atomic
+from runs.provenance import provenance
 
 __all__ = ["run_screening", "write_outputs"]
 
@@ -55,13 +57,15 @@ def write_outputs(out_dir, results, seed) -> dict:
                                                          for n in names},
                            "sr1": rates["sr1"][k], "sr2": rates["sr2"][k]})
     files = {"csv": out_dir / "sensitivity.csv", "md": out_dir / "sensitivity.md",
-             "png": out_dir / "sensitivity.png", "points": out_dir / "points.csv"}
+             "png": out_dir / "sensitivity.png", "points": out_dir / "points.csv",
+             "provenance": out_dir / "provenance.json"}
     _csv(files["csv"], rows, ("model", "output", "factor", "mu_star", "mu_star_conf", "mu",
                               "sigma"))
     every = sorted({k for p in points for k in p}, key=lambda k: (k not in ("model", "point"), k))
     _csv(files["points"], points, every)
     files["md"].write_text(_markdown(rows, results))
     _plot(files["png"], rows, list(results))
+    write_json_atomic(files["provenance"], provenance())
     return {k: str(v) for k, v in files.items()}
 
 
