@@ -65,3 +65,27 @@ def test_bench_all_times_table_ii_at_one_seed_then_at_the_seeds_asked():
     assert [r["seeds"] for r in rows] == [1, 2] and [r["trials"] for r in rows] == [12, 24]
     args.table_seeds = 1
     assert [r["seeds"] for r in _tables(args)] == [1]
+
+
+def test_bench_target_alternates_the_two_targets_and_keeps_each_ones_best(monkeypatch, capsys):
+    # the children themselves: the figures of this process's kernels (a child of each
+    # mode would compile the native kernels afresh, a minute of the suite)
+    from runs.bench import target
+
+    target._measure(0.02, 3, 1)
+    measured = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(measured) == {"target", "kernel_4", "kernel_48", "hour_seconds_4"}
+    calls = []
+
+    def child(mode, seconds, frames, trials):
+        calls.append(mode)
+        k = len(calls)
+        return {**measured, "target": {**measured["target"], "mode": mode},
+                "kernel_4": 100.0 * k, "kernel_48": 50.0 * k, "hour_seconds_4": 100.0 / k}
+
+    monkeypatch.setattr(target, "_child", child)
+    result = target.bench_target(rounds=2, seconds=0.01, frames=3, trials=1)
+    assert calls == ["portable", "native"] * 3  # one untimed round, then two timed ones
+    assert result["portable"]["kernel_4"] == 500.0 and result["native"]["kernel_4"] == 600.0
+    assert result["hour_4_ratio"] == (100.0 / 6) / (100.0 / 5)
+    assert "portable / native" in target.format_target(result)

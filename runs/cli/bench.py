@@ -8,7 +8,7 @@ from runs.errors import UserError
 
 __all__ = ["register"]
 
-WHAT = ("all", "neural", "render", "loop", "batch", "table", "logging")
+WHAT = ("all", "neural", "render", "loop", "batch", "table", "logging", "target")
 
 
 def _checked(args) -> None:
@@ -23,6 +23,7 @@ def _checked(args) -> None:
     checks.integer("--table-seeds", args.table_seeds, 1, 100)
     checks.number("--table-minutes", args.table_minutes, 0.01, 24 * 60, " minutes")
     checks.integer("--workers", args.workers, 1, 1024)
+    checks.integer("--rounds", args.rounds, 1, 20)
     if args.json:
         writable_file(args.json, "--json")
     if args.plot:
@@ -77,6 +78,13 @@ def _cmd_bench(args) -> int:
     elif what == "table":
         result = {"table": _table(args)}
         print(bench_batch.format_table(result["table"]), flush=True)
+    elif what == "target":
+        from runs.bench.target import bench_target, format_target
+
+        result = {"target": bench_target(rounds=args.rounds, seconds=args.seconds,
+                                         frames=min(args.frames, 300), trials=args.trials,
+                                         progress=lambda line: print(line, flush=True))}
+        print(format_target(result["target"]), flush=True)
     else:
         result = {"loop": bench.bench_loop(bench.COUNTS, args.frames)}
         print(bench.format_loop(result["loop"]), flush=True)
@@ -95,7 +103,8 @@ def register(subparsers) -> None:
     bench = subparsers.add_parser("bench", help="throughput of the kernels, the loop and Table II")
     bench.add_argument("what", nargs="?", default="all", choices=WHAT,
                        help="all (default); batch: trials in lockstep; table: the whole "
-                            "Table II on the local pool")
+                            "Table II on the local pool; target: the portable kernels against "
+                            "kernels compiled for this host")
     bench.add_argument("--seconds", type=float, default=1.0, help="timing budget per figure")
     bench.add_argument("--frames", type=int, default=600,
                        help="closed-loop frames timed per robot count")
@@ -109,6 +118,8 @@ def register(subparsers) -> None:
                             "'all' times 1 seed, then N")
     bench.add_argument("--workers", type=int, default=2,
                        help="local worker processes of 'table' (default 2)")
+    bench.add_argument("--rounds", type=int, default=3,
+                       help="alternating rounds of 'target' (default 3)")
     bench.add_argument("--plot", help="write robot-frames/s against robots and image size (PNG)")
     bench.add_argument("--json", help="also write the figures as one JSON object")
     bench.set_defaults(run=_cmd_bench)
