@@ -5,6 +5,7 @@ import json
 import tracemalloc
 
 import numpy as np
+import pytest
 
 from runs.cli import main
 from runs.experiments.synthetic import make_clip
@@ -102,3 +103,27 @@ def test_damaged_video_is_a_warning(tmp_path, capsys):
     assert err.count("\n") == 1  # FFmpeg's own complaints are silenced
     info = json.loads((tmp_path / "o" / "neurons.json").read_text())
     assert info["frames"] < info["announced_frames"] == len(clip)
+
+
+def test_bad_video_input_creates_nothing(tmp_path, capsys):
+    clip = tmp_path / "c.avi"
+    write_gray_video(clip, make_clip("static"))
+    junk = tmp_path / "junk.mp4"
+    junk.write_bytes(b"not a video")
+    for argv in ([str(clip), "--fps", "0"], [str(clip), "--model", "lgmd3"], [str(junk)],
+                 [str(tmp_path / "missing.mp4")]):
+        assert main(["video", *argv, "--out", str(tmp_path / "new" / "out")]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("synvis: error: ") and err.count("\n") == 1, err
+        assert not (tmp_path / "new").exists(), argv
+
+
+@pytest.mark.parametrize("suffix", [".png", ".jpg"])
+def test_a_still_image_is_not_a_video(tmp_path, capsys, suffix):
+    import cv2
+
+    image = tmp_path / f"still{suffix}"
+    assert cv2.imwrite(str(image), make_clip("static")[0])
+    assert main(["video", str(image), "--out", str(tmp_path / "new")]) == 2
+    assert capsys.readouterr().err == f"synvis: error: {str(image)!r} is not a video: 1 frame\n"
+    assert not (tmp_path / "new").exists()

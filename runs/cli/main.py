@@ -13,7 +13,7 @@ __all__ = ["main"]
 
 def _cmd_video(args) -> int:
     from runs.execution.outputs import writable_dir
-    from runs.experiments.video import run_video
+    from runs.experiments.video import check_video, run_video
 
     from runs.cli import checks
 
@@ -22,7 +22,8 @@ def _cmd_video(args) -> int:
         raise UserError(f"video file not found: {args.file!r}")
     if args.fps is not None:
         checks.number("--fps", args.fps, 1, 1000)
-    writable_dir(args.out)
+    check_video(args.file)
+    writable_dir(args.out)  # the last check: it makes the folder
     info = run_video(args.file, args.out, params, native=args.native, fps=args.fps)
     print(f"{info['frames']} frames ({info['size'][0]} x {info['size'][1]}, "
           f"{info['fps']:g} fps from {info['fps_source']}), "
