@@ -92,7 +92,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from runs.execution.stopping import Interrupted, handle_signals
+    from runs.execution.stopping import Interrupted, RunFailed, handle_signals
 
     args = _parser().parse_args(argv)
     try:
@@ -101,6 +101,9 @@ def main(argv=None) -> int:
     except UserError as error:
         print(f"synvis: error: {error}", file=sys.stderr)
         return 2
+    except RunFailed as failure:  # a worker died, a result could not be written
+        print(f"synvis: error: {failure}", file=sys.stderr)
+        return failure.exit_code
     except Interrupted as stop:
         print(f"synvis: {stop.message}", file=sys.stderr)
         return stop.exit_code

@@ -7,8 +7,9 @@ run in lockstep, up to BATCH_TRIALS (12) a batch, as few batches as make a multi
 the workers, each an equal share of the robot-frames (plan_batches); the
 workers report their frames as they go (runs.execution.relay). Each finished
 trial is written atomically to ``OUT/trials/<key>.json`` the moment its
-batch arrives, and ``resume`` skips trials whose file is there, so an
-interrupted experiment loses only the batches still running.
+batch arrives, and ``resume`` skips trials whose file is there and holds
+their config, so an interrupted experiment (or one a dead worker or an
+unwritable file broke off) loses only the batches still running.
 """
 
 from __future__ import annotations
@@ -20,12 +21,15 @@ import os
 import pathlib
 import sys
 
+from concurrent.futures.process import BrokenProcessPool
+
 from runs.errors import UserError
+from runs.execution.cluster import check_scheduler, dask_executor
 from runs.execution.outputs import write_json_atomic
 from runs.execution.progress import announce_compile
 from runs.execution.progress import bar as progress_bar
 from runs.execution.relay import batch_progress, reporter
-from runs.execution.stopping import Interrupted, stop_workers, worker_init
+from runs.execution.stopping import Interrupted, RunFailed, death_of, stop_workers, worker_init
 from runs.experiments.batch import BATCH_TRIALS, batch_key, run_batch
 from runs.experiments.trial import TrialConfig, run_trial
 
@@ -130,79 +134,86 @@ def trial_path(out_dir, config: TrialConfig) -> pathlib.Path:
     return pathlib.Path(out_dir) / "trials" / f"{config.key}.json"
 
 
-def read_trial(path: pathlib.Path) -> dict | None:
+def read_trial(path: pathlib.Path, config: TrialConfig | None = None) -> dict | None:
     """A finished trial's summary, or None (with a warning naming the file) when
-    the file is empty or damaged: the trial is then computed again."""
+    the file is empty or damaged, or holds another trial's result than
+    ``config``'s: the trial is then computed again."""
     try:
         summary = json.loads(path.read_text())
-        if isinstance(summary, dict) and "counts" in summary:
+        if not isinstance(summary, dict) or "counts" not in summary:
+            problem = "unreadable trial file (not a trial summary)"
+        elif config is not None and (other := _foreign(summary.get("config"), config)):
+            problem = other
+        else:
             return summary
-        reason = "not a trial summary"
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        reason = str(error) or type(error).__name__
-    print(f"synvis: warning: {path}: unreadable trial file ({reason}); running that trial "
-          f"again", file=sys.stderr, flush=True)
+        problem = f"unreadable trial file ({str(error) or type(error).__name__})"
+    print(f"synvis: warning: {path}: {problem}; running that trial again", file=sys.stderr,
+          flush=True)
     return None
 
 
-def check_scheduler(scheduler: str) -> None:
-    """A one-line error for an address Dask cannot parse, before any work."""
-    bad = UserError(f"--scheduler must be an address like tcp://host:8786, got {scheduler!r}")
-    if not isinstance(scheduler, str) or "://" not in scheduler:
-        raise bad
-    scheme, rest = scheduler.split("://", 1)
-    if scheme == "inproc":  # a cluster inside this process (tests, notebooks)
-        return
-    host, _, port = rest.rpartition(":")
-    if scheme not in ("tcp", "tls", "ws", "wss", "ucx") or not host or not port.isdigit() \
-            or not 0 < int(port) < 65536:
-        raise bad
+def _foreign(stored, config: TrialConfig) -> str:
+    """What is wrong with a trial file's config for ``config``
+    ("holds another trial's result (seed 3, not 1)"); '' when it is config's."""
+    if not isinstance(stored, dict):
+        return "holds no trial config"
+    wanted = json.loads(json.dumps(config.to_dict()))  # as a file gives it back
+    differ = []
+    for name in sorted(wanted.keys() | stored.keys()):
+        held, want = stored.get(name), wanted.get(name)
+        if held != want:
+            differ.append(f"{name} {_shown(held)}, not {_shown(want)}")
+    return f"holds another trial's result ({'; '.join(differ)})" if differ else ""
+
+
+def _shown(value) -> str:
+    return value if isinstance(value, str) else json.dumps(value)
 
 
 @contextlib.contextmanager
-def _dask_executor(scheduler: str):
-    try:
-        from distributed import Client
-    except ImportError:
-        raise UserError("--scheduler needs dask distributed: "
-                        "python -m pip install -e '.[distributed]'") from None
-    check_scheduler(scheduler)
-    try:
-        client = Client(scheduler, timeout="10s")
-    except (OSError, TimeoutError, ValueError) as error:
-        raise UserError(f"cannot reach the Dask scheduler {scheduler!r}: {error}") from None
-    pool = client.get_executor()
-    try:
-        yield pool
-    except BaseException:
-        pool.shutdown(wait=False)  # cancels every future still on the cluster
-        raise
-    finally:
-        client.close()
-
-
-@contextlib.contextmanager
-def executor(workers: int | None = None, scheduler: str | None = None):
+def executor(workers: int | None = None, scheduler: str | None = None, jobs: int | None = None):
     """A concurrent.futures executor: Dask's when ``scheduler`` is an address.
 
-    On any exception (Ctrl-C included) the local workers are stopped at once
-    rather than left to finish trials nobody will read."""
+    A local pool starts no more processes than ``jobs`` (the work it will get,
+    when known) and says once that those beyond the cores share them. On any
+    exception (Ctrl-C included) the local workers are stopped at once rather
+    than left to finish trials nobody will read; a worker that died ends the
+    run as a RunFailed saying how it died."""
     if scheduler:
-        with _dask_executor(scheduler) as pool:
+        with dask_executor(scheduler) as pool:
             yield pool
         return
-    if workers is None:
-        workers = os.cpu_count() or 1
-    if not isinstance(workers, int) or isinstance(workers, bool) or not 1 <= workers <= 1024:
-        raise UserError(f"--workers must be an int in [1, 1024], got {workers!r}")
-    pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=worker_init,
+    pool = cf.ProcessPoolExecutor(max_workers=_pool_size(workers, jobs), initializer=worker_init,
                                   initargs=(os.getpid(),))
     try:
         yield pool
+    except BrokenProcessPool:
+        raise RunFailed(f"a worker process died ({death_of(stop_workers(pool))})") from None
     except BaseException:
         stop_workers(pool)
         raise
     pool.shutdown(wait=True)
+
+
+def _checked_workers(workers) -> int:
+    """The local pool's size asked for (every core by default)."""
+    if workers is None:
+        return os.cpu_count() or 1
+    if not isinstance(workers, int) or isinstance(workers, bool) or not 1 <= workers <= 1024:
+        raise UserError(f"--workers must be an int in [1, 1024], got {workers!r}")
+    return workers
+
+
+def _pool_size(workers, jobs) -> int:
+    cores = os.cpu_count() or 1
+    workers = _checked_workers(workers)
+    size = workers if jobs is None else max(1, min(workers, jobs))
+    if size > cores:
+        print(f"synvis: warning: --workers {workers}: {size} worker processes on {cores} "
+              f"{'core' if cores == 1 else 'cores'}; the extra {size - cores} share the cores",
+              file=sys.stderr, flush=True)
+    return size
 
 
 def _line(summary) -> str:
@@ -214,47 +225,77 @@ def _line(summary) -> str:
             f"({summary['wall_seconds']:.0f} s)")
 
 
-def _worker_count(workers, scheduler) -> int:
-    """The local pool's size; a cluster's is not known here: this machine's cores."""
+def _worker_count(workers, scheduler, trials: int) -> int:
+    """The workers to plan for: the local pool's size (no more than the trials), a
+    cluster's not known here: this machine's cores. The plan only spreads the work:
+    a trial's result does not depend on its batch."""
     if workers is not None and not scheduler:
-        return workers
+        return max(1, min(_checked_workers(workers), trials))
     return os.cpu_count() or 1
 
 
 def run_trials(configs, out_dir, workers=None, scheduler=None, resume=False) -> list[dict]:
-    """Run every config (skipping finished ones when ``resume``); summaries in config order."""
+    """Run every config (skipping finished ones when ``resume``); summaries in config order.
+
+    Stopped (Interrupted) or broken off (RunFailed: a worker died, a trial could
+    not be written), it says how many trials are kept in ``out_dir``."""
     configs = list(configs)
-    results: dict[str, dict] = {}
-    todo = []
+    results, todo = _finished(configs, out_dir, resume)
+    with progress_bar(len(configs), "trial") as bar:
+        bar.update(len(configs) - len(todo))  # duplicates count as done
+        try:
+            if todo:
+                _run(todo, out_dir, workers, scheduler, bar, results, len(configs))
+        except Interrupted as stop:
+            raise stop.with_message(f"interrupted after {len(results)} of {len(configs)} "
+                                    f"trials; run again with --resume") from None
+        except RunFailed as failure:
+            raise RunFailed(f"{failure}; {len(results)} of {len(configs)} trials are kept; "
+                            f"run again with --resume") from None
+    return [results[c.key] for c in configs]
+
+
+def _finished(configs, out_dir, resume) -> tuple[dict[str, dict], list[TrialConfig]]:
+    """The summaries already on disk (with ``resume``) by key, and the configs to run."""
+    results, todo = {}, []
     for config in {c.key: c for c in configs}.values():  # a repeated config runs once
         path = trial_path(out_dir, config)
-        summary = read_trial(path) if resume and path.is_file() else None
+        summary = read_trial(path, config) if resume and path.is_file() else None
         if summary is None:
             todo.append(config)
         else:
             results[config.key] = summary
-    with progress_bar(len(configs), "trial") as bar:
-        bar.update(len(configs) - len(todo))  # duplicates count as done
-        if todo:
-            announce_compile()
-            # longest first, so that no worker is left with a long batch at the end
-            batches = plan_batches(todo, _worker_count(workers, scheduler))
-            with executor(workers, scheduler) as pool, \
-                    batch_progress(bar, batches, local=not scheduler) as progress:
-                futures = {pool.submit(run_many, [c.to_dict() for c in batch], progress.queue,
-                                       k): k for k, batch in enumerate(batches)}
-                try:
-                    for future in cf.as_completed(futures):
-                        k = futures[future]
-                        for config, summary in zip(batches[k], future.result()):
-                            write_json_atomic(trial_path(out_dir, config), summary)
-                            results[config.key] = summary
-                            if bar.disable:
-                                print(f"[{len(results)}/{len(configs)}] {_line(summary)}",
-                                      file=sys.stderr, flush=True)
-                        progress.finished(k)
-                except Interrupted as stop:
-                    raise stop.with_message(
-                        f"interrupted after {len(results)} of {len(configs)} trials; "
-                        f"run again with --resume") from None
-    return [results[c.key] for c in configs]
+    return results, todo
+
+
+def _run(todo, out_dir, workers, scheduler, bar, results, total) -> None:
+    announce_compile()
+    # longest first, so that no worker is left with a long batch at the end
+    batches = plan_batches(todo, _worker_count(workers, scheduler, len(todo)))
+    # the pool stops before the relay's manager: a worker that took its next batch
+    # with the manager gone would die printing a traceback
+    with batch_progress(bar, batches, local=not scheduler) as progress, \
+            executor(workers, scheduler, jobs=len(batches)) as pool:
+        futures = {pool.submit(run_many, [c.to_dict() for c in batch], progress.queue, k): k
+                   for k, batch in enumerate(batches)}
+        for future in cf.as_completed(futures):
+            k = futures[future]
+            for config, summary in zip(batches[k], future.result()):
+                _keep(out_dir, config, summary)
+                results[config.key] = summary
+                if bar.disable:
+                    print(f"[{len(results)}/{total}] {_line(summary)}", file=sys.stderr,
+                          flush=True)
+            progress.finished(k)
+
+
+def _keep(out_dir, config, summary) -> None:
+    """Write a finished trial; a file that cannot be written ends the run (RunFailed)."""
+    path = trial_path(out_dir, config)
+    try:
+        write_json_atomic(path, summary)
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+        if error.filename and pathlib.Path(error.filename) in path.parents:
+            reason += f" at {str(error.filename)!r}"  # the folder, not the file
+        raise RunFailed(f"cannot write {str(path)!r}: {reason}") from None

@@ -70,7 +70,11 @@ class BatchProgress:
 @contextlib.contextmanager
 def batch_progress(bar, batches, local: bool):
     """A :class:`BatchProgress` for ``batches``; with ``local`` a manager
-    process carries the workers' reports to a thread that credits the bar."""
+    process carries the workers' reports to a thread that credits the bar.
+
+    Enter it before the pool its queue goes to, so that the pool is stopped
+    first: a worker that takes a batch after the manager is gone dies printing
+    a traceback (the queue's proxy cannot connect)."""
     if not local:
         yield BatchProgress(bar, batches)
         return

@@ -1,4 +1,5 @@
-"""Stopping a run: Ctrl-C and SIGTERM end it within seconds, leaving no process.
+"""Stopping a run: Ctrl-C and SIGTERM end it within seconds, leaving no process;
+so does a fault it cannot go on after (:class:`RunFailed`).
 
 The parent turns SIGINT and SIGTERM into :class:`Interrupted` (a
 KeyboardInterrupt, so code that already cleans up after Ctrl-C does so for
@@ -17,10 +18,15 @@ import sys
 import threading
 import time
 
-__all__ = ["Interrupted", "handle_signals", "stop_workers", "worker_init"]
+__all__ = ["FAILED", "Interrupted", "RunFailed", "death_of", "handle_signals", "stop_workers",
+           "worker_init"]
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _POLL_S = 0.5
+
+#: The exit status of a run that broke off (a worker died, a result could not be
+#: written): apart from 2 (bad input) and 128 + a signal (interrupted).
+FAILED = 3
 
 
 class Interrupted(KeyboardInterrupt):
@@ -37,6 +43,12 @@ class Interrupted(KeyboardInterrupt):
 
     def with_message(self, message: str) -> "Interrupted":
         return Interrupted(self.signum, message)
+
+
+class RunFailed(Exception):
+    """A run that cannot go on: its one-line message, exit status :data:`FAILED`."""
+
+    exit_code = FAILED
 
 
 def _raise(signum, frame):
@@ -96,8 +108,9 @@ def worker_init(parent: int) -> None:
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
 
-def stop_workers(pool, timeout_s: float = 1.0) -> None:
-    """Cancel what has not started and end the pool's processes now.
+def stop_workers(pool, timeout_s: float = 1.0) -> list[int | None]:
+    """Cancel what has not started and end the pool's processes now; -> their exit
+    codes (None for one that would not end).
 
     ``concurrent.futures`` has no public way to stop a running worker before
     Python 3.14, so its process table is read directly."""
@@ -113,4 +126,20 @@ def stop_workers(pool, timeout_s: float = 1.0) -> None:
             if process.is_alive():
                 process.kill()
                 process.join(0.5)
+    return [process.exitcode for process in processes]
 
+
+def death_of(exit_codes) -> str:
+    """How a pool's worker died, from the exit codes of all its processes: the pool
+    itself ends the others with SIGTERM once one is gone."""
+    ended = -signal.SIGTERM
+    died = [code for code in exit_codes if code not in (None, 0, ended)]
+    code = died[0] if died else (ended if ended in exit_codes else None)
+    if code is None:
+        return "how is not known"
+    if code > 0:
+        return f"exit code {code}"
+    try:
+        return f"killed by signal {-code}, {signal.Signals(-code).name}"
+    except ValueError:  # a number Python has no name for
+        return f"killed by signal {-code}"
