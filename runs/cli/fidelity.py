@@ -121,7 +121,8 @@ def _cmd_calibrate(args) -> int:
 
     with candidates_bar(args.trials, "candidate") as bar:
         try:
-            with executor(args.workers, args.scheduler) as pool:
+            jobs = -(-min(calibrate.ROUND, args.trials) // calibrate.JOB)  # a round's jobs
+            with executor(args.workers, args.scheduler, jobs=jobs) as pool:
                 records = calibrate.search(args.trials, args.seed, spec, pool, progress=progress)
         except Interrupted as stop:
             stopped, records = stop, getattr(stop, "records", [])

@@ -200,7 +200,7 @@ def _pool(args, hook):
         return
     from runs.execution.parallel import executor
 
-    with executor(args.workers, args.scheduler) as pool:
+    with executor(args.workers, args.scheduler, jobs=len(GRID_SPEEDS_CM_S)) as pool:
         yield pool
 
 
