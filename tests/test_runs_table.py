@@ -8,7 +8,7 @@ import pytest
 
 from runs.cli import main
 from runs.execution.parallel import run_trials
-from runs.experiments.table import table_configs, table_rows, wilson
+from runs.fidelity.table import table_configs, table_rows, wilson
 from runs.experiments.trial import TrialConfig
 
 GRID = ["--robot-counts", "3", "--speeds", "10", "--minutes", "0.05"]
@@ -96,7 +96,7 @@ def test_table_bad_input(tmp_path, capsys):
 
 
 def test_first_seed_and_rule_sets(tmp_path):
-    from runs.experiments.table import RULES, run_table, table_configs
+    from runs.fidelity.table import RULES, run_table, table_configs
 
     configs = table_configs(minutes=0.1, seeds=2, first_seed=11, models=("lgmd2",),
                             robots=(4,), speeds=(10.0,))

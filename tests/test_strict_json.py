@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from runs.cli import main
-from runs.execution.outputs import dumps_json
+from runs.outputs import dumps_json
 from runs.experiments.synthetic import make_clip
 from runs.experiments.video import write_gray_video
 

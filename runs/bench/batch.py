@@ -85,7 +85,7 @@ def format_batch(rows) -> str:
 def bench_table(minutes=60.0, seeds=1, workers=2) -> dict:
     """The whole Table II (every model x robots x speed x seed) as ``synvis
     table`` runs it, into a scratch folder: its wall time."""
-    from runs.experiments.table import run_table, table_configs
+    from runs.fidelity.table import run_table, table_configs
 
     configs = table_configs(minutes, seeds)
     with tempfile.TemporaryDirectory(prefix="synvis-bench-") as out:

@@ -13,7 +13,7 @@ WHAT = ("all", "neural", "render", "loop", "batch", "table", "logging", "target"
 
 def _checked(args) -> None:
     from runs.cli import checks
-    from runs.execution.outputs import writable_file
+    from runs.outputs import writable_file
 
     if args.plot and args.what != "all":
         raise UserError("--plot needs 'synvis bench all'")
@@ -47,7 +47,7 @@ def _tables(args):
 def _cmd_bench(args) -> int:
     from runs import bench
     from runs.bench import batch as bench_batch
-    from runs.execution.outputs import dumps_json
+    from runs.outputs import dumps_json
     from runs.execution.progress import announce_compile
 
     if args.trials is None:

@@ -27,7 +27,7 @@ def _require(module: str, extra: str) -> None:
 
 def _cmd_explain(args) -> int:
     import arena
-    from runs.execution.outputs import dumps_json, remove_stale
+    from runs.outputs import dumps_json, remove_stale
     from runs.fidelity import explain
 
     if args.rules not in arena.RULE_SET_NAMES:
@@ -92,7 +92,8 @@ def _cmd_calibrate(args) -> int:
     from runs.fidelity import calibrate_report
     from runs.fidelity.bank import BankSpec
     from runs.fidelity.claims import claim_families, claim_names
-    from runs.execution.parallel import executor, write_json_atomic
+    from runs.execution.parallel import executor
+    from runs.outputs import write_json_atomic
     from runs.cli import checks
 
     _require("optuna", "calibrate")
@@ -152,7 +153,7 @@ def _cmd_sensitivity(args) -> int:
     from runs.fidelity import sensitivity_report
     from runs.cli import profile_of
     from runs.cli.settings import trial_config
-    from runs.experiments.table import MODELS
+    from runs.fidelity.table import MODELS
     from runs.cli import checks
 
     _require("SALib", "sensitivity")
@@ -178,7 +179,7 @@ def _cmd_sensitivity(args) -> int:
 
 
 def _out_dir(path) -> pathlib.Path:
-    from runs.execution.outputs import writable_dir
+    from runs.outputs import writable_dir
 
     return writable_dir(path)
 

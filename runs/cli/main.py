@@ -12,8 +12,9 @@ __all__ = ["main"]
 
 
 def _cmd_video(args) -> int:
-    from runs.execution.outputs import writable_dir
+    from runs.execution.progress import announce_compile, bar
     from runs.experiments.video import check_video, run_video
+    from runs.outputs import writable_dir
 
     from runs.cli import checks
 
@@ -24,7 +25,9 @@ def _cmd_video(args) -> int:
         checks.number("--fps", args.fps, 1, 1000)
     check_video(args.file)
     writable_dir(args.out)  # the last check: it makes the folder
-    info = run_video(args.file, args.out, params, native=args.native, fps=args.fps)
+    announce_compile()
+    info = run_video(args.file, args.out, params, native=args.native, fps=args.fps,
+                     progress=bar)
     print(f"{info['frames']} frames ({info['size'][0]} x {info['size'][1]}, "
           f"{info['fps']:g} fps from {info['fps_source']}), "
           f"spikes {info['spikes']}, confirmed collisions {info['collisions']}")

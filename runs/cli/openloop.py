@@ -11,7 +11,7 @@ import numpy as np
 import arena
 import neural
 from runs.errors import UserError
-from runs.execution.progress import announce_compile
+from runs.execution.progress import announce_compile, bar
 from runs.experiments.openloop import (ANGLES_DEG, DEFAULT_SPEED_CM_S, GRID_SPEEDS_CM_S,
                                        PATTERNS, angular_sweep, check_pattern, check_repeats,
                                        check_seed, check_speed, openloop_grid, run_course,
@@ -58,7 +58,7 @@ def _checked_args(args) -> Scene:
             check_every(args.rerun_every)
     except ValueError as error:
         raise relabel(error, _FLAGS) from None
-    from runs.execution.outputs import writable_dir, writable_file
+    from runs.outputs import writable_dir, writable_file
 
     if args.rerun:
         writable_file(args.rerun, "--rerun", (".rrd",))
@@ -102,7 +102,7 @@ def _run_all(args, scene, out) -> list:
 
     with _recorder(args, scene) as hook, _pool(args, hook) as pool:
         grid = openloop_grid(PATTERNS, GRID_SPEEDS_CM_S, args.repeats, args.seed, args.model,
-                             scene, hook, _profile_vision(args), pool)
+                             scene, hook, _profile_vision(args), pool, progress=bar)
     rows = (row for (p, s), c in grid.items() for row in _count_rows((p, f"{s:g}"), c))
     write_rows(out / "spikes.csv", ("pattern", "speed_cm_s", "repeat", *neural.NEURONS), rows)
     plot_spike_grid(out / "fig5.png", {k: c.counts for k, c in grid.items()},
@@ -138,7 +138,7 @@ def _cmd_openloop(args) -> int:
         raise UserError(str(error)) from None
     announce_compile()
     names = _run_all(args, scene, out) if args.all else _run_single(args, scene, out)
-    from runs.execution.outputs import remove_stale
+    from runs.outputs import remove_stale
 
     remove_stale(out, [n for n in (*_SINGLE_FILES, *_GRID_FILES) if n not in names])
     print(f"wrote {', '.join(str(out / n) for n in names)} "
@@ -158,7 +158,7 @@ def _cmd_angular(args) -> int:
     announce_compile()
     with _recorder(args, scene) as hook:
         sweep = angular_sweep(ANGLES_DEG, args.speed, args.repeats, args.seed, args.model,
-                              scene, hook, _profile_vision(args))
+                              scene, hook, _profile_vision(args), progress=bar)
     out.mkdir(parents=True, exist_ok=True)
     rows = (row for a, c in sweep.items() for row in _count_rows((a,), c))
     write_rows(out / "angular.csv", ("angle_deg", "repeat", *neural.NEURONS), rows)

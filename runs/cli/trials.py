@@ -12,8 +12,9 @@ __all__ = ["register"]
 
 
 def _cmd_demo(args) -> int:
+    from runs.execution.progress import announce_compile
     from runs.experiments import demo
-    from runs.execution.outputs import writable_dir
+    from runs.outputs import writable_dir
     from runs.cli.settings import trial_config
 
     profile = profile_of(args)
@@ -21,6 +22,7 @@ def _cmd_demo(args) -> int:
     config = trial_config(**fields)
     _check_observer(args, config)
     writable_dir(args.out)
+    announce_compile()
     with _observed(args, config) as observer:
         demo.run_demo(args.out, observer=observer, layers_of=_layers_of(args), config=config)
     return 0
@@ -30,7 +32,7 @@ def _check_observer(args, config) -> None:
     """The values and paths of --rerun / --video, before --out is made."""
     if not (args.rerun or args.video):
         return
-    from runs.execution.outputs import writable_file
+    from runs.outputs import writable_file
     from runs.recording.observers import check_every, check_robot
 
     try:
@@ -163,14 +165,16 @@ def _settings(args, allowed_extra=(), grid_hints=None) -> tuple[dict, dict, dict
 
 
 def _cmd_arena(args) -> int:
+    from runs.execution.progress import announce_compile
     from runs.experiments.arena_run import run_arena
-    from runs.execution.outputs import writable_dir
+    from runs.outputs import writable_dir
     from runs.cli.settings import trial_config
 
     fields, _, labels = _settings(args)
     config = trial_config(labels, **fields)
     _check_observer(args, config)
     writable_dir(args.out)
+    announce_compile()
     with _observed(args, config) as observer:
         summary = run_arena(config, args.out, frames=not args.no_frames, observer=observer,
                             layers_of=_layers_of(args))
@@ -197,7 +201,7 @@ def _table_grid(fields, options, labels) -> dict:
     """The table's grid and runner settings, every value checked before any trial
     and named as the user gave it (``labels``, from _settings)."""
     from runs.cli import checks
-    from runs.experiments.table import MODELS, ROBOTS, SPEEDS
+    from runs.fidelity.table import MODELS, ROBOTS, SPEEDS
 
     def label(key):
         return labels.get(key, key)
@@ -228,9 +232,9 @@ def _cmd_table(args) -> int:
     import time
 
     from runs.cli.checks import TABLE_HINTS, relabel
-    from runs.execution.outputs import writable_dir
+    from runs.outputs import writable_dir
     from runs.cli.settings import trial_config
-    from runs.experiments.table import run_table, table_configs
+    from runs.fidelity.table import run_table, table_configs
 
     fields, options, labels = _settings(args, ("seeds", "first_seed", "workers", "scheduler",
                                                "models", "robot_counts", "speeds"), TABLE_HINTS)

@@ -25,16 +25,16 @@ from concurrent.futures.process import BrokenProcessPool
 
 from runs.errors import UserError
 from runs.execution.cluster import check_scheduler, dask_executor
-from runs.execution.outputs import write_json_atomic
 from runs.execution.progress import announce_compile
 from runs.execution.progress import bar as progress_bar
 from runs.execution.relay import batch_progress, reporter
 from runs.execution.stopping import Interrupted, RunFailed, death_of, stop_workers, worker_init
 from runs.experiments.batch import BATCH_TRIALS, batch_key, run_batch
 from runs.experiments.trial import TrialConfig, run_trial
+from runs.outputs import write_json_atomic
 
 __all__ = ["BATCH_TRIALS", "check_scheduler", "executor", "plan_batches", "read_trial",
-           "run_many", "run_one", "run_trials", "trial_path", "write_json_atomic"]
+           "run_many", "run_one", "run_trials", "trial_path"]
 
 def _summary_of(result) -> dict:
     summary = result.summary()

@@ -1,2 +1,3 @@
-"""Experiments: a trial, open-loop and angular courses, Table II, videos; library
-functions that take a config and return results."""
+"""Experiments: a trial, trials in lockstep, open-loop and angular courses, videos;
+library functions that take a config and return results. They never import
+runs.execution: the studies that run trials on its pool are in runs.fidelity."""

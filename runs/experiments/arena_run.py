@@ -10,9 +10,8 @@ import numpy as np
 import neural
 
 from runs.experiments.onsets import EXPLAIN_COLUMNS
-from runs.execution.outputs import dumps_json, remove_stale
-from runs.execution.progress import announce_compile
 from runs.experiments.trial import TrialConfig, TrialResult, run_trial
+from runs.outputs import dumps_json, remove_stale
 from runs.provenance import provenance
 
 __all__ = ["EVENT_COLUMNS", "event_columns", "run_arena", "write_events", "write_frames"]
@@ -22,7 +21,7 @@ EVENT_COLUMNS = ("frame", "robot", "event", "cause", "other")
 
 def event_columns(result: TrialResult) -> tuple[str, ...]:
     """events.csv's header: the event, its cause under each further rule set
-    (``cause_<name>``), and what preceded an avoidance (runs.onsets)."""
+    (``cause_<name>``), and what preceded an avoidance (runs.experiments.onsets)."""
     return (*EVENT_COLUMNS, *(f"cause_{name}" for name in result.causes_by_rules),
             *EXPLAIN_COLUMNS)
 
@@ -68,7 +67,6 @@ def run_arena(config: TrialConfig, out_dir, frames=True, observer=None, layers_o
     removing an older frames.parquet when not ``frames``."""
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    announce_compile()
     result = run_trial(config, records=frames, observer=observer, layers_of=layers_of)
     summary = {**result.summary(), "provenance": provenance()}
     (out_dir / "summary.json").write_text(dumps_json(summary, indent=1))

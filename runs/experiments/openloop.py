@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 import neural
-from runs.execution.progress import bar
+from runs.experiments.bars import BarFactory, bar_or_silent
 from runs.experiments.pipeline import Sight
 from runs.experiments.stage import (Course, Scene, is_finite_number, sample_path,
                                     straight_paths, unit_jitter)
@@ -187,20 +187,21 @@ def _angular_course(scene, angle_deg, speed, repeats, seed, params, hook=None) -
 
 def openloop_grid(patterns=PATTERNS, speeds=GRID_SPEEDS_CM_S, repeats=10, seed=0,
                   model="lgmds+dsns", scene: Scene | None = None, hook=None,
-                  vision=None, pool=None) -> dict:
+                  vision=None, pool=None, progress: BarFactory | None = None) -> dict:
     """Fig. 5: ``{(pattern, speed_cm_s): Course}`` over every pattern and speed.
 
     ``pool`` (a concurrent.futures executor) takes the grid in batches, one
     a speed (every pattern at it); a course depends only on its arguments,
     so the grid is the same either way. A ``hook`` records in this process,
-    so with one the grid runs here."""
+    so with one the grid runs here. ``progress`` (runs.experiments.bars)
+    counts the finished courses."""
     for p in patterns:
         check_pattern(p)
     for s in speeds:
         check_speed(s)
     courses = [(p, float(s)) for s in speeds for p in patterns]
     out = {}
-    with bar(len(courses), "course") as shown:
+    with bar_or_silent(progress)(len(courses), "course") as shown:
         if pool is None or hook is not None:
             for p, s in courses:
                 out[(p, s)] = run_course(p, s, repeats, seed, model, scene, hook, vision)
@@ -225,10 +226,11 @@ def grid_batch(courses, repeats, seed, model, scene, vision) -> list[Course]:
 
 def angular_sweep(angles_deg=ANGLES_DEG, speed_cm_s=DEFAULT_SPEED_CM_S, repeats=10, seed=0,
                   model="lgmds+dsns", scene: Scene | None = None, hook=None,
-                  vision=None) -> dict:
+                  vision=None, progress: BarFactory | None = None) -> dict:
     """Fig. 6: ``{angle_deg: Course}``, straight approaches from each angle off the axis.
 
     Positive angles come from the observer's left (counter-clockwise of its heading).
+    ``progress`` (runs.experiments.bars) counts the finished courses.
     """
     scene = scene or Scene()
     speed, repeats, seed = check_speed(speed_cm_s), check_repeats(repeats), check_seed(seed)
@@ -237,7 +239,7 @@ def angular_sweep(angles_deg=ANGLES_DEG, speed_cm_s=DEFAULT_SPEED_CM_S, repeats=
         if isinstance(a, bool) or not isinstance(a, (int, np.integer)) or not -90 < a < 90:
             raise ValueError(f"angles must be whole degrees in (-90, 90), got {a!r}")
     out = {}
-    with bar(len(angles_deg), "course") as shown:
+    with bar_or_silent(progress)(len(angles_deg), "course") as shown:
         for a in angles_deg:
             out[int(a)] = _angular_course(scene, int(a), speed, repeats, seed, params, hook)
             shown.update(1)

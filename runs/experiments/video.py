@@ -14,9 +14,9 @@ import numpy as np
 
 import neural
 from runs.errors import UserError
-from runs.execution.outputs import dumps_json
+from runs.experiments.bars import BarFactory, bar_or_silent
+from runs.outputs import dumps_json
 from runs.recording.plots import plot_potentials
-from runs.execution.progress import announce_compile, bar
 
 __all__ = ["VideoSource", "check_video", "open_video", "read_gray_video", "run_video",
            "write_gray_video", "write_neuron_csv"]
@@ -140,9 +140,10 @@ def _frame_rate(source: VideoSource, fps: float | None) -> tuple[float, str]:
 
 
 def run_video(path, out_dir, params: neural.VisionParams | None = None, native=False,
-              fps: float | None = None) -> dict:
+              fps: float | None = None, progress: BarFactory | None = None) -> dict:
     """Run one vision system over a video, frame by frame; write neurons.csv,
-    neurons.json (the frame rate and its source, the frame counts) and neurons.png."""
+    neurons.json (the frame rate and its source, the frame counts) and neurons.png.
+    ``progress`` (runs.experiments.bars) counts the frames read."""
     check_video(path)
     params = params or neural.VisionParams()
     out_dir = pathlib.Path(out_dir)
@@ -150,8 +151,9 @@ def run_video(path, out_dir, params: neural.VisionParams | None = None, native=F
         rate, rate_source = _frame_rate(source, fps)
         params = dataclasses.replace(params, fps=rate)
         vision, outs = None, []
-        announce_compile()
-        with bar(source.announced, "frame", desc=pathlib.Path(path).name) as shown:
+        shown_bar = bar_or_silent(progress)(source.announced, "frame",
+                                            desc=pathlib.Path(path).name)
+        with shown_bar as shown:
             for frame in source:
                 if vision is None:
                     vision = neural.VisionSystem(params, n_robots=1, height=frame.shape[0],

@@ -1,2 +1,2 @@
-"""The fidelity study: the open-loop claims, calibration, sensitivity, explanations
-and the named modelling profiles."""
+"""The fidelity study: Table II, the open-loop claims, calibration, sensitivity,
+explanations and the named modelling profiles."""

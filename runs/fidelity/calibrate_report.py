@@ -11,7 +11,7 @@ import numpy as np
 from runs.fidelity import search_space
 from runs.fidelity.calibrate import best, family_score
 from runs.fidelity.claims import claim_families
-from runs.execution.outputs import write_json_atomic
+from runs.outputs import write_json_atomic
 from runs.provenance import provenance
 
 __all__ = ["conflicts", "profile_toml", "write_outputs"]

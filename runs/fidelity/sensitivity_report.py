@@ -12,7 +12,7 @@ import arena
 from runs.fidelity import sensitivity
 from runs.execution.parallel import run_trials
 from runs.experiments.trial import TrialConfig
-from runs.execution.outputs import write_json_atomic
+from runs.outputs import write_json_atomic
 from runs.provenance import provenance
 
 __all__ = ["run_screening", "write_outputs"]

@@ -13,12 +13,13 @@ import math
 import pathlib
 
 import arena
-from runs.execution.outputs import write_json_atomic
 from runs.execution.parallel import run_trials
 from runs.experiments.trial import TrialConfig
+from runs.outputs import write_json_atomic
 from runs.provenance import provenance
 
-__all__ = ["PAPER_SR", "table_configs", "table_rows", "wilson", "write_table"]
+__all__ = ["MODELS", "PAPER_SR", "RULES", "ROBOTS", "SPEEDS", "run_table", "table_configs",
+           "table_rows", "wilson", "write_table"]
 
 RULES = arena.RULE_SET_NAMES
 
@@ -233,6 +234,8 @@ def write_table(rows, out_dir, by_rules=None) -> dict:
 
 def run_table(out_dir, minutes=60.0, seeds=1, workers=None, scheduler=None, resume=False,
               base=None, first_seed=1, **grid) -> tuple[list[dict], dict]:
+    """Run the grid of :func:`table_configs` on the pool or a Dask cluster
+    (runs.execution.parallel) and write its files; (rows of the first rule set, files)."""
     configs = table_configs(minutes, seeds, base=base, first_seed=first_seed, **grid)
     summaries = run_trials(configs, out_dir, workers=workers, scheduler=scheduler, resume=resume)
     by_rules = {name: table_rows(summaries, name) for name in RULES}
