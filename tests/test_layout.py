@@ -170,3 +170,21 @@ def test_a_room_without_a_layer_fails(tmp_path):
     assert layer_violations(root, RUNS_LAYERS) == ["runs/studies/__init__.py: room "
                                                    "runs.studies has no layer"]
 
+
+def _own_package_names(path):
+    """The names ``path`` imports from its own package's ``__init__`` (not submodules)."""
+    package = _module_name(ROOT, path).rpartition(".")[0]
+    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module == package:
+            for alias in node.names:
+                if not _is_module(ROOT, f"{package}.{alias.name}"):
+                    yield alias.name
+
+
+def test_no_module_imports_names_from_its_own_package():
+    """A package's ``__init__`` imports its modules; a module taking a name from it
+    would import itself in a cycle."""
+    bad = [f"{_module_name(ROOT, path)} imports {name} from its package"
+           for path in sorted((ROOT / "runs").rglob("*.py")) if path.name != "__init__.py"
+           for name in _own_package_names(path)]
+    assert not bad, bad

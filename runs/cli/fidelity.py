@@ -151,7 +151,7 @@ def _cmd_sensitivity(args) -> int:
     import time
 
     from runs.fidelity import sensitivity_report
-    from runs.cli import profile_of
+    from runs.cli.profiles import profile_of
     from runs.cli.settings import trial_config
     from runs.fidelity.table import MODELS
     from runs.cli import checks
@@ -209,7 +209,7 @@ def register(sub) -> None:
     cal.add_argument("--scheduler", help="a Dask scheduler address (tcp://host:port)")
     cal.set_defaults(run=_cmd_calibrate)
 
-    from runs.cli import profile_argument
+    from runs.cli.profiles import profile_argument
 
     sen = sub.add_parser("sensitivity", help="Morris screening of SR1 and SR2 (SALib)")
     sen.add_argument("--out", required=True, help="output folder")

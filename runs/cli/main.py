@@ -6,6 +6,7 @@ import argparse
 import pathlib
 import sys
 
+from runs.cli.profiles import profile_argument, profile_of
 from runs.errors import UserError
 
 __all__ = ["main"]
@@ -44,23 +45,6 @@ def _vision_params(model, overrides=None):
         return neural.with_overrides(neural.VisionParams(model=model), overrides or {})
     except ValueError as error:
         raise relabel(error, {"model": "--model"}) from None
-
-
-def profile_of(args) -> dict:
-    """The --profile's {"trial": ..., "vision": ...} (runs.profile), a user error if unknown."""
-    from runs.fidelity.profile import DEFAULT_PROFILE, load_profile
-
-    try:
-        return load_profile(getattr(args, "profile", None) or DEFAULT_PROFILE)
-    except ValueError as error:
-        raise UserError(str(error)) from None
-
-
-def profile_argument(parser) -> None:
-    from runs.fidelity.profile import DEFAULT_PROFILE, PROFILES
-
-    parser.add_argument("--profile", help=f"modelling profile: {', '.join(PROFILES)} "
-                                          f"(default {DEFAULT_PROFILE}; README, Modelling choices)")
 
 
 def _parser() -> argparse.ArgumentParser:

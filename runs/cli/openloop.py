@@ -67,7 +67,7 @@ def _checked_args(args) -> Scene:
 
 
 def _profile_vision(args) -> dict:
-    from runs.cli import profile_of
+    from runs.cli.profiles import profile_of
 
     return profile_of(args)["vision"]
 
@@ -183,7 +183,7 @@ def _common(parser) -> None:
                         help="gap between the shells where approaches stop and recessions "
                              "start, cm (default: %(default)g)")
     parser.add_argument("--out", required=True, help="output folder")
-    from runs.cli import profile_argument
+    from runs.cli.profiles import profile_argument
 
     profile_argument(parser)
     parser.add_argument("--rerun", metavar="FILE.rrd",

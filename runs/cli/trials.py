@@ -5,7 +5,7 @@ from __future__ import annotations
 import contextlib
 import pathlib
 
-from runs.cli import profile_argument, profile_of
+from runs.cli.profiles import profile_argument, profile_of
 from runs.errors import UserError
 
 __all__ = ["register"]
