@@ -66,6 +66,7 @@ def _parser() -> argparse.ArgumentParser:
     video.set_defaults(run=_cmd_video)
 
     from runs.cli import fidelity as cli_fidelity
+    from runs.cli import fit_table as cli_fit_table
     from runs.cli import openloop
     from runs.cli import bench as cli_bench
     from runs.cli import trials as cli_trials
@@ -73,6 +74,7 @@ def _parser() -> argparse.ArgumentParser:
     cli_trials.register(sub)
     openloop.register(sub)
     cli_fidelity.register(sub)
+    cli_fit_table.register(sub)
     cli_bench.register(sub)
 
     return parser
