@@ -1,11 +1,12 @@
 """``synvis calibrate``: search Table 1's ranges for the open-loop claims (Optuna).
 
-The objective is the paper's open-loop claims only (runs.claims, on the
-rendered bank of runs.bank): each claim family weighs one (the share of its
-checks that hold), plus a small term for how far the rest are from holding. Table II is never looked at. Candidates
-are asked from a seeded TPE sampler in rounds of fixed size and evaluated
-in jobs on the local pool or a Dask cluster, so the same seed and number
-of trials give the same result wherever it runs.
+The objective is the paper's open-loop claims only (runs.fidelity.claims, on
+the rendered bank of runs.fidelity.bank): each claim family weighs one (the
+share of its checks that hold), plus a small term for how far the rest are
+from holding. Table II is never looked at. Candidates are asked from a
+seeded TPE sampler in rounds of fixed size and evaluated in jobs on the
+local pool or a Dask cluster, so the same seed and number of trials give
+the same result wherever it runs.
 """
 
 from __future__ import annotations

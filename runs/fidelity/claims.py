@@ -1,8 +1,8 @@
 """The paper's open-loop claims (Section IV.A, Figs. 4-6) as checks on spike counts.
 
 Each claim is a named check on the mean spikes a course (over repeats) of a
-rendered bank (runs.bank), with a margin in log-spike units (positive when
-it holds) that tells an optimiser how far it is from holding:
+rendered bank (runs.fidelity.bank), with a margin in log-spike units
+(positive when it holds) that tells an optimiser how far it is from holding:
 
 - translation_<v>_<d>: crossings at v cm/s, d cm away, both ways: the DSN of
   that direction spikes (at least once a course), more than both LGMDs and

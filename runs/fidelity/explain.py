@@ -1,9 +1,10 @@
 """``synvis explain DIR``: what triggered each class of avoidance in a trial.
 
 Reads DIR/summary.json and DIR/events.csv of ``synvis arena`` (the columns
-of runs.experiments.onsets at every avoidance onset) and, with a counterfactual replay
-(runs.counterfactual, needs DIR/frames.parquet), what still fires when the
-other robots or the wall texture are taken away.
+of runs.experiments.onsets at every avoidance onset) and, with a
+counterfactual replay (runs.experiments.counterfactual, needs
+DIR/frames.parquet), what still fires when the other robots or the wall
+texture are taken away.
 """
 
 from __future__ import annotations

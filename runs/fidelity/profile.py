@@ -18,7 +18,7 @@ import tomllib
 
 __all__ = ["DEFAULT_PROFILE", "PROFILES", "load_profile", "profile_path", "read_profile_file"]
 
-#: The shipped profiles, in runs/profiles/<name>.toml.
+#: The shipped profiles, in runs/fidelity/profiles/<name>.toml.
 PROFILES = ("literal", "calibrated")
 
 #: The profile a command uses without --profile: calibrated, because it meets

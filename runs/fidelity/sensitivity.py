@@ -6,7 +6,7 @@ its rate) for the model with DSNs, the arena's free appearance (wall gray
 levels, texture period, robot gray, camera noise), and a dummy factor that
 changes nothing, whose mu* is the screening's noise floor. Every point is a
 short closed-loop trial of the same scene and seed (common random numbers),
-run on the local pool or a Dask cluster like any table (runs.parallel).
+run on the local pool or a Dask cluster like any table (runs.execution.parallel).
 """
 
 from __future__ import annotations
