@@ -135,8 +135,9 @@ def _search(args, out, url, trials, seed, schedule) -> int:
     print(f"{len(added)} candidates added in {wall:.0f} s{rate}; the study holds "
           f"{len(fit_table_report.records(study))}: see {files['report']}")
     print("wrote " + ", ".join(files.values()))
-    if stopped is not None:
-        print(f"synvis: {getattr(stopped, 'message', stopped)}", file=sys.stderr)
+    if stopped is not None:  # as main prints them, after the files
+        line = stopped.message if isinstance(stopped, Interrupted) else f"error: {stopped}"
+        print(f"synvis: {line}", file=sys.stderr)
         return stopped.exit_code
     return 0
 
