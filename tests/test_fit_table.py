@@ -22,16 +22,28 @@ README = pathlib.Path(__file__).resolve().parents[1] / "README.md"
 TINY = ["--rungs", "0.02", "0.04", "--round", "3", "--workers", "1"]
 
 
+def _readme_blocks():
+    """The README's paragraphs and table rows but those about the fit itself."""
+    blocks, block = [], []
+    for line in README.read_text().splitlines() + [""]:
+        if line.startswith("|") or not line.strip():
+            blocks += ["\n".join(block)] + ([line] if line.startswith("|") else [])
+            block = []
+        else:
+            block.append(line)
+    return [b for b in blocks if "fit-table" not in b and "fit to table ii" not in b.lower()]
+
+
 def _readme_seeds() -> set[int]:
-    """Every seed the README names: 'seed N', '--seed N', 'seeds A-B', '--first-seed N
-    --seeds K' (N .. N + K - 1)."""
-    text = README.read_text()
+    """Every seed the README's experiments name: 'seed N', '--seed N', 'seeds A-B',
+    '--seeds K --first-seed N' (N .. N + K - 1)."""
     seeds = set()
-    for a, b in re.findall(r"seeds? (\d+)(?:-| to )(\d+)", text):
-        seeds |= set(range(int(a), int(b) + 1))
-    seeds |= {int(n) for n in re.findall(r"(?:--)?seed[s =]+(\d+)", text)}
-    for first, count in re.findall(r"--seeds (\d+) --first-seed (\d+)", text):
-        seeds |= set(range(int(count), int(count) + int(first)))
+    for text in _readme_blocks():
+        for a, b in re.findall(r"seeds? (\d+)(?:-| to )(\d+)", text):
+            seeds |= set(range(int(a), int(b) + 1))
+        seeds |= {int(n) for n in re.findall(r"(?:--)?seed[s =]+(\d+)", text)}
+        for count, first in re.findall(r"--seeds (\d+) --first-seed (\d+)", text):
+            seeds |= set(range(int(first), int(first) + int(count)))
     return seeds
 
 
