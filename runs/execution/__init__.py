@@ -1,1 +1,1 @@
-"""Running many trials: the process pool or Dask, stopping, output files, progress."""
+"""Running many trials: the process pool or Dask, stopping, progress."""
