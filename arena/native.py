@@ -6,50 +6,82 @@ made one by one from Python each costs a cffi wrapper, a tuple and a
 conversion: more than Chipmunk's own work. Here numba makes the same calls
 with the same doubles in the same order, straight into the Chipmunk that
 pymunk loaded (its ``_chipmunk`` extension exports the C API); the
-collision callbacks still run in Python, through pymunk, as before.
+collision callbacks run in Python, through pymunk.
 
 Chipmunk passes and returns ``cpVect`` (two doubles) by value. The
 declarations below give LLVM the shapes a C compiler gives it for that
 (two double arguments; a ``{double, double}`` result), which match the C
-convention on the 64-bit System V and ARM64 targets. :func:`available`
-checks the compiled calls against pymunk's own on a scratch body before
-the first use; anywhere they disagree (or on Windows, where such a
-``cpVect`` goes by reference) the frame loop keeps the Python path of
-:mod:`arena.chipmunk`, with the same results.
+convention of 64-bit x86-64 System V and ARM64 on Linux and macOS.
+:func:`available` checks the platform first, then the compiled calls
+against pymunk's own on a scratch body; anywhere else, or where they
+disagree, or where numba, llvmlite or pymunk no longer have what is used
+here, the frame loop keeps the Python path of :mod:`arena.chipmunk`, with
+the same results.
 """
 
 import ctypes
 import functools
+import logging
 import math
+import platform
 import sys
 
+import numba
 import numpy as np
-from llvmlite import ir
 from numba import njit, types
-from numba.core import cgutils
 from numba.extending import intrinsic
 
-__all__ = ["Spaces", "available", "step_spaces"]
+__all__ = ["Spaces", "available", "spaces_of", "step_spaces"]
+
+_log = logging.getLogger(__name__)
 
 # the names the compiled code calls Chipmunk's functions by (see _register)
 _PREFIX = "synvis_chipmunk_"
 _FUNCTIONS = ("cpSpaceStep", "cpBodyGetAngle", "cpBodyGetAngularVelocity", "cpBodyGetPosition",
               "cpBodyGetVelocity", "cpBodySetAngularVelocity", "cpBodySetVelocity")
 
-_DOUBLE = ir.DoubleType()
-_POINTER = ir.IntType(8).as_pointer()
+# (sys.platform, machine) whose C convention passes cpVect as declared here
+_CONVENTIONS = {("linux", "x86_64"), ("linux", "aarch64"), ("darwin", "x86_64"),
+                ("darwin", "aarch64")}
+
+# what a numba, llvmlite or pymunk that changed what is used here raises: an
+# import or an attribute that is gone, a library that does not load, numba's
+# error for code it cannot compile (any error, where numba no longer names it)
+_CHANGED = (ImportError, AttributeError, OSError, getattr(numba, "NumbaError", Exception))
+
+
+def _llvm():
+    """-> (llvmlite.ir, numba's get_or_insert_function), imported here rather
+    than with the module: both are numba internals whose API moves between
+    releases, and one that moved must cost the compiled calls, never
+    ``import arena``."""
+    from llvmlite import ir
+    from numba.core import cgutils
+
+    return ir, cgutils.get_or_insert_function
 
 
 def _declared(builder, name, result, arguments):
-    return cgutils.get_or_insert_function(builder.module, ir.FunctionType(result, arguments),
-                                          _PREFIX + name)
+    """Chipmunk's ``name`` in the module ``builder`` builds; types by name:
+    "void", "double", "pointer", "vector" (``cpVect``, ``{double, double}``)."""
+    ir, declare = _llvm()
+    double = ir.DoubleType()
+    kinds = {"void": ir.VoidType(), "double": double, "pointer": ir.IntType(8).as_pointer(),
+             "vector": ir.LiteralStructType([double, double])}
+    signature = ir.FunctionType(kinds[result], [kinds[kind] for kind in arguments])
+    return declare(builder.module, signature, _PREFIX + name)
+
+
+def _pointer(builder, address):
+    ir, _ = _llvm()
+    return builder.inttoptr(address, ir.IntType(8).as_pointer())
 
 
 @intrinsic
 def _space_step(typingctx, space, dt):
     def codegen(context, builder, signature, args):
-        function = _declared(builder, "cpSpaceStep", ir.VoidType(), [_POINTER, _DOUBLE])
-        builder.call(function, [builder.inttoptr(args[0], _POINTER), args[1]])
+        function = _declared(builder, "cpSpaceStep", "void", ["pointer", "double"])
+        builder.call(function, [_pointer(builder, args[0]), args[1]])
         return context.get_dummy_value()
 
     return types.none(types.uint64, types.float64), codegen
@@ -59,8 +91,8 @@ def _scalar_getter(name):
     @intrinsic
     def getter(typingctx, body):
         def codegen(context, builder, signature, args):
-            function = _declared(builder, name, _DOUBLE, [_POINTER])
-            return builder.call(function, [builder.inttoptr(args[0], _POINTER)])
+            function = _declared(builder, name, "double", ["pointer"])
+            return builder.call(function, [_pointer(builder, args[0])])
 
         return types.float64(types.uint64), codegen
 
@@ -73,9 +105,8 @@ def _vector_getter(name):
         pair = types.UniTuple(types.float64, 2)
 
         def codegen(context, builder, signature, args):
-            function = _declared(builder, name, ir.LiteralStructType([_DOUBLE, _DOUBLE]),
-                                 [_POINTER])
-            result = builder.call(function, [builder.inttoptr(args[0], _POINTER)])
+            function = _declared(builder, name, "vector", ["pointer"])
+            result = builder.call(function, [_pointer(builder, args[0])])
             return context.make_tuple(builder, pair, [builder.extract_value(result, 0),
                                                       builder.extract_value(result, 1)])
 
@@ -87,9 +118,9 @@ def _vector_getter(name):
 @intrinsic
 def _set_velocity(typingctx, body, vx, vy):
     def codegen(context, builder, signature, args):
-        function = _declared(builder, "cpBodySetVelocity", ir.VoidType(),
-                             [_POINTER, _DOUBLE, _DOUBLE])
-        builder.call(function, [builder.inttoptr(args[0], _POINTER), args[1], args[2]])
+        function = _declared(builder, "cpBodySetVelocity", "void",
+                             ["pointer", "double", "double"])
+        builder.call(function, [_pointer(builder, args[0]), args[1], args[2]])
         return context.get_dummy_value()
 
     return types.none(types.uint64, types.float64, types.float64), codegen
@@ -98,9 +129,8 @@ def _set_velocity(typingctx, body, vx, vy):
 @intrinsic
 def _set_angular_velocity(typingctx, body, omega):
     def codegen(context, builder, signature, args):
-        function = _declared(builder, "cpBodySetAngularVelocity", ir.VoidType(),
-                             [_POINTER, _DOUBLE])
-        builder.call(function, [builder.inttoptr(args[0], _POINTER), args[1]])
+        function = _declared(builder, "cpBodySetAngularVelocity", "void", ["pointer", "double"])
+        builder.call(function, [_pointer(builder, args[0]), args[1]])
         return context.get_dummy_value()
 
     return types.none(types.uint64, types.float64), codegen
@@ -157,7 +187,7 @@ def _addresses(handles):
 class Spaces:
     """pymunk spaces and their robots as :func:`step_spaces` takes them: space
     s drives robots ``starts[s]:starts[s + 1]`` of ``bodies`` and ``controls``
-    (Chipmunk handles, arena.chipmunk.handles, the spaces' robots in order)."""
+    (Chipmunk handles, arena.chipmunk.reach, the spaces' robots in order)."""
 
     def __init__(self, spaces, bodies, controls, starts):
         self.spaces = list(spaces)
@@ -167,12 +197,22 @@ class Spaces:
         self._starts = np.ascontiguousarray(starts, dtype=np.int64)
 
 
+def spaces_of(spaces, bodies, controls, starts):
+    """:class:`Spaces` of them, or None where this pymunk does not give what
+    the compiled calls take (its cffi module, a space's ``_space``)."""
+    try:
+        return Spaces(spaces, bodies, controls, starts)
+    except (ImportError, AttributeError):
+        return None
+
+
 def step_spaces(spaces, speeds, omegas, substeps, every, dt, state):
     """Step each of ``spaces`` (a :class:`Spaces`) ``substeps`` times by ``dt``
     as :func:`arena.chipmunk.run_substeps` does, its robots at ``speeds`` and
     ``omegas`` ((n,) float64 each), then fill ``state`` (n, 6) as
-    :func:`arena.chipmunk.read_state`. Only where :func:`available`; the
-    spaces are locked as pymunk locks a space it steps."""
+    :func:`arena.chipmunk.read_state`. Only where :func:`available` and no
+    space is :func:`arena.chipmunk.pending`; the spaces are locked as pymunk
+    locks a space it steps."""
     for space in spaces.spaces:
         space._locked = True
     try:
@@ -181,6 +221,14 @@ def step_spaces(spaces, speeds, omegas, substeps, every, dt, state):
     finally:
         for space in spaces.spaces:
             space._locked = False
+
+
+def _convention():
+    """(platform, machine) of this process, machine in the names of Linux."""
+    machine = platform.machine().lower()
+    machine = {"amd64": "x86_64", "x64": "x86_64", "arm64": "aarch64"}.get(machine, machine)
+    system = "linux" if sys.platform.startswith("linux") else sys.platform
+    return system, machine
 
 
 def _register():
@@ -195,16 +243,29 @@ def _register():
 
 @functools.cache
 def available() -> bool:
-    """Whether :func:`step_spaces` may be used in this process: the platform
-    passes ``cpVect`` as declared, and the compiled calls read and write a
-    scratch body exactly as pymunk's do."""
-    if sys.platform == "win32" or sys.maxsize < 2**62:
+    """Whether :func:`step_spaces` may be used in this process: a 64-bit
+    process on a platform whose C convention passes ``cpVect`` as declared
+    (checked before any compiled call is made, which on another convention
+    could crash the process), and the compiled calls read and write a
+    scratch body exactly as pymunk's do. Where not, one debug-level log
+    record says why."""
+    bits = 64 if sys.maxsize > 2**32 else 32
+    if bits != 64 or _convention() not in _CONVENTIONS:
+        _log.debug("arena.native: not for %s on %s (%d-bit): Chipmunk is stepped from Python",
+                   sys.platform, platform.machine(), bits)
         return False
     try:
+        _llvm()
         _register()
-        return _agrees()
-    except (OSError, AttributeError, ImportError):
+        agrees = _agrees()
+    except _CHANGED as error:
+        _log.debug("arena.native: the compiled calls are out of reach (%s: %s): Chipmunk is "
+                   "stepped from Python", type(error).__name__, error)
         return False
+    if not agrees:
+        _log.debug("arena.native: the compiled calls disagree with pymunk's on a scratch body: "
+                   "Chipmunk is stepped from Python")
+    return agrees
 
 
 def _agrees():
