@@ -14,7 +14,7 @@ declarations below give LLVM the shapes a C compiler gives it for that
 convention of 64-bit x86-64 System V and ARM64 on Linux and macOS.
 :func:`available` checks the platform first, then the compiled calls
 against pymunk's own on a scratch body; anywhere else, or where they
-disagree, or where numba, llvmlite or pymunk no longer have what is used
+disagree, or where numba, llvmlite or pymunk lack what is used
 here, the frame loop keeps the Python path of :mod:`arena.chipmunk`, with
 the same results.
 """
@@ -46,7 +46,7 @@ _CONVENTIONS = {("linux", "x86_64"), ("linux", "aarch64"), ("darwin", "x86_64"),
 
 # what a numba, llvmlite or pymunk that changed what is used here raises: an
 # import or an attribute that is gone, a library that does not load, numba's
-# error for code it cannot compile (any error, where numba no longer names it)
+# error for code it cannot compile (any error, where numba does not name it)
 _CHANGED = (ImportError, AttributeError, OSError, getattr(numba, "NumbaError", Exception))
 
 
