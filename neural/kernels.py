@@ -4,11 +4,13 @@ The per-robot loop is inside the kernel; the stages are the kernels of
 :mod:`neural.lamina` (Eq. 1-6), :mod:`neural.medulla` (Eq. 7-9) and
 :mod:`neural.lobula` (Eq. 10-11), and the turning response (Eq. 12) is here.
 
-numba keys the disk cache of :func:`vision_step` on this file alone, while
-the machine code cached with it holds the code of those modules and the
-constants and field orders of :mod:`neural.state` and
-:mod:`neural.coefficients` (``DEPENDENCIES``): after editing one of them,
-touch this file (a test in tests/test_neural_kernels.py fails until then).
+numba keys the disk cache of :func:`vision_step` on this file alone (on its
+text; older numba releases on its mtime), while the machine code cached with
+it holds the code of those modules and the constants and field orders of
+:mod:`neural.state` and :mod:`neural.coefficients` (``DEPENDENCIES``): after
+editing one of them, set ``DEPENDENCY_DIGEST`` to their new digest, which
+changes this file (a test in tests/test_neural_kernels.py fails until then,
+and gives the value).
 """
 
 from __future__ import annotations
@@ -47,13 +49,17 @@ from neural.state import (
     row_stride,
 )
 
-__all__ = ["DEPENDENCIES", "FLUSH", "LAYER_NAMES", "vision_step"]
+__all__ = ["DEPENDENCIES", "DEPENDENCY_DIGEST", "FLUSH", "LAYER_NAMES", "vision_step"]
 
 #: Maps recorded for one robot when asked (``VisionSystem.step(record=i)``).
 LAYER_NAMES = ("on", "off", "s_lgmd1", "s_lgmd2", "dsn")
 
 #: The modules whose code or constants :func:`vision_step`'s disk cache holds.
 DEPENDENCIES = ("_jit", "coefficients", "lamina", "lobula", "medulla", "state")
+
+#: The digest of DEPENDENCIES' sources (tests/test_neural_kernels.py), here so
+#: that no edit to them leaves this file, and so the cache's key, as it was.
+DEPENDENCY_DIGEST = "4a9806e176cf0f50"
 
 _LAYER_PLANES = (F_ON, F_OFF, S_LGMD1, S_LGMD2, DSN_MAP)
 

@@ -1,6 +1,7 @@
 """The numba kernels against the slow NumPy reference, layer by layer; the
 pure step, the state and the work space."""
 
+import hashlib
 import pathlib
 
 import numba
@@ -280,6 +281,26 @@ def test_the_cached_vision_step_is_not_older_than_the_modules_it_holds():
     stale = [path.name for path in cached if entry <= path.stat().st_mtime < newest]
     assert not stale, ("neural/kernels.py is older than a module its cached machine code "
                        "holds: touch neural/kernels.py")
+
+
+def _dependency_digest():
+    folder = pathlib.Path(kernels.__file__).parent
+    h = hashlib.sha256()
+    for name in kernels.DEPENDENCIES:
+        h.update(name.encode() + b"\0")
+        h.update((folder / f"{name}.py").read_bytes().replace(b"\r\n", b"\n") + b"\0")
+    return h.hexdigest()[:16]
+
+
+def test_kernels_py_changes_with_every_module_the_cached_vision_step_holds():
+    """numba keys the disk cache of vision_step on the text of neural/kernels.py
+    (numba 0.68; its mtime in older releases), while the machine code cached
+    holds the code and constants of kernels.DEPENDENCIES: kernels.py carries
+    their digest, so that an edit to one of them changes kernels.py too, and
+    a cache written before it is not loaded."""
+    assert kernels.DEPENDENCY_DIGEST == _dependency_digest(), (
+        f"a module vision_step's cached machine code holds has changed: set "
+        f"DEPENDENCY_DIGEST in neural/kernels.py to {_dependency_digest()!r}")
 
 
 def test_step_into_writes_what_step_returns_and_refuses_outputs_that_do_not_fit():
