@@ -210,7 +210,7 @@ def test_running_again_continues_the_same_study(searched, capsys):
     assert "the study holds 4" in capsys.readouterr().out
     numbers = [r["number"] for r in _rows(searched / "candidates.csv")]
     assert numbers == ["0", "1", "2", "3"]
-    timing = list(csv.DictReader((searched / "timing.csv").read_text().splitlines()))
+    timing = _rows(searched / "timing.csv")
     assert [int(r["candidates"]) for r in timing] in ([3, 1], [1, 3])
 
 
@@ -222,6 +222,7 @@ def test_confirm_writes_a_held_out_table_a_point(searched, capsys):
     folder = searched / "confirm" / pick
     for name in ("table.md", "table.csv", "table_rules.csv", "table.png", "claims.json"):
         assert (folder / name).is_file(), name
+    assert "a fit to Table II" in (folder / "table.md").read_text().splitlines()[0]
     seeds = {json.loads(p.read_text())["seed"] for p in (folder / "trials").iterdir()}
     assert seeds == {space.CONFIRM_SEEDS.start}
     claims = json.loads((folder / "claims.json").read_text())["claims"]

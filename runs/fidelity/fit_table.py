@@ -176,6 +176,8 @@ class _Round:
             alive = going
 
     def _run_rung(self, candidates, rung, minutes) -> None:
+        if not candidates:
+            return
         seeds = space.rung_seeds(rung, self.schedule.seeds)
         configs = {c["number"]: table_configs(minutes, len(seeds), base=space.base_config(
             c["values"]), first_seed=seeds[0]) for c in candidates}

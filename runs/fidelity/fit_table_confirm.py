@@ -119,7 +119,9 @@ def confirm(out_dir, points, minutes, seeds, repeats=3, runner=None) -> dict:
         summaries = run_trials(point_configs(point, minutes, seeds), folder, resume=True,
                                **(runner or {}))
         by_rules = {name: table_rows(summaries, name) for name in RULES}
-        write_table(by_rules[RULES[0]], folder, by_rules)
+        table = pathlib.Path(write_table(by_rules[RULES[0]], folder, by_rules)["md"])
+        write_text_atomic(table, f"**{FIT}, held out**: the point {point['point']} of "
+                                 f"`synvis fit-table` (../report.md).\n\n{table.read_text()}")
         claims = claims_of(point["values"], repeats)
         write_json_atomic(folder / "claims.json", {"note": f"{FIT}, held out", "claims": claims})
         results.append({**point, "summaries": summaries, "claims": claims,

@@ -297,6 +297,7 @@ def _timing(study) -> str:
     """timing.csv: each run's candidates and wall time (apart from the results, which
     do not depend on them)."""
     handle = io.StringIO()
+    handle.write(f"# synvis fit-table: {FIT}, the wall time of each run\n")
     out = csv.writer(handle, lineterminator="\n")
     out.writerow(["run", "candidates", "wall_seconds", "candidates_per_hour", "workers",
                   "scheduler"])

@@ -21,8 +21,8 @@ from runs.fidelity.bank import TURN_RATES_RAD_S
 from runs.fidelity.search_space import Parameter
 
 __all__ = ["APPEARANCE", "CONFIRM_SEEDS", "PARAMETERS", "RUNG_SEEDS", "TRAINING_SEEDS",
-           "base_config", "check", "fastest_turn", "literal_values", "profile", "rung_seeds", "scene", "starting_points",
-           "suggest", "values_from_profile"]
+           "base_config", "check", "fastest_turn", "literal_values", "profile", "rung_seeds",
+           "scene", "starting_points", "suggest", "values_from_profile"]
 
 #: Every seed a search may run: rung k of the schedule uses 1001 + 10 k onwards.
 #: The README's own experiments use seeds 0-21 and 101-104; 16-20 are held out.
