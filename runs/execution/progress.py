@@ -39,7 +39,7 @@ def kernels_cached() -> bool:
 
 
 def announce_compile() -> None:
-    """One line before the first run compiles the kernels (about 20 s)."""
+    """One line before the first run compiles the kernels (about a minute)."""
     if not kernels_cached():
         print("compiling kernels (first run only)", file=sys.stderr, flush=True)
 
