@@ -230,6 +230,14 @@ def test_confirm_writes_a_held_out_table_a_point(searched, capsys):
     report = (searched / "confirm" / "report.md").read_text()
     assert "a fit to Table II, held out" in report.splitlines()[0]
     assert "of 28 checks" in report
+    # the same trial as synvis table --config gives, under the default profile
+    table = searched / "table"
+    assert main(["table", "--config", str(searched / "profiles" / f"{pick}.toml"),
+                 "--minutes", "0.02", "--first-seed", "2001", "--models", "lgmd2",
+                 "--robot-counts", "4", "--speeds", "6", "--workers", "1",
+                 "--out", str(table)]) == 0
+    [key] = [p.name for p in (table / "trials").iterdir()]
+    assert (folder / "trials" / key).is_file()
 
 
 @pytest.mark.parametrize("argv, needle", [
