@@ -72,15 +72,7 @@ def evaluate_candidates(spec: dict, candidates: list[dict]) -> list[dict]:
 
 
 def _suggest(trial) -> dict:
-    values = {}
-    for p in search_space.PARAMETERS:
-        if p.kind == "int":
-            values[p.name] = trial.suggest_int(p.name, int(p.low), int(p.high))
-        elif p.kind == "choice":
-            values[p.name] = trial.suggest_categorical(p.name, list(p.choices))
-        else:
-            values[p.name] = trial.suggest_float(p.name, p.low, p.high, log=p.kind == "log")
-    return values
+    return search_space.suggest(trial)
 
 
 def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> list[dict]:

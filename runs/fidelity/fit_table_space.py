@@ -11,8 +11,6 @@ where there are DSNs.
 
 from __future__ import annotations
 
-import math
-
 from runs.experiments import stage
 from runs.experiments.trial import TrialConfig
 from runs.experiments.trial_config import TEXTURES
@@ -67,15 +65,7 @@ def literal_values() -> dict:
 
 def suggest(trial) -> dict:
     """The point an Optuna trial asks for (a fixed one for an enqueued trial)."""
-    values = {}
-    for p in PARAMETERS:
-        if p.kind == "int":
-            values[p.name] = trial.suggest_int(p.name, int(p.low), int(p.high))
-        elif p.kind == "choice":
-            values[p.name] = trial.suggest_categorical(p.name, list(p.choices))
-        else:
-            values[p.name] = trial.suggest_float(p.name, p.low, p.high, log=p.kind == "log")
-    return values
+    return search_space.suggest(trial, PARAMETERS)
 
 
 def profile(values: dict) -> dict:
@@ -155,9 +145,4 @@ def starting_points() -> list[tuple[str, dict]]:
 
 def check(values: dict) -> None:
     """Every value in its range."""
-    for p in PARAMETERS:
-        x = values[p.name]
-        if p.kind == "choice":
-            assert x in p.choices, (p.name, x)
-        else:
-            assert p.low - 1e-12 <= x <= p.high + 1e-12 and math.isfinite(x), (p.name, x)
+    search_space.in_ranges(values, PARAMETERS)

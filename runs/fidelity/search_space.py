@@ -17,7 +17,8 @@ from typing import NamedTuple
 import arena
 import neural
 
-__all__ = ["PARAMETERS", "TRACKING", "Parameter", "literal_values", "to_profile"]
+__all__ = ["PARAMETERS", "TRACKING", "Parameter", "in_ranges", "literal_values", "suggest",
+           "to_profile"]
 
 
 #: The LGMD2 model confirms a collision (Eq. 11) with N_sp = 6 spikes of LGMD2
@@ -105,12 +106,30 @@ def vision_params(values: dict, model="lgmds+dsns") -> neural.VisionParams:
     return neural.with_overrides(neural.VisionParams(model=model), to_profile(values)["vision"])
 
 
-def check(values: dict) -> None:
-    """Every searched value in its range (the literal one included), and a tracking option."""
-    for p in PARAMETERS:
+def suggest(trial, parameters=PARAMETERS) -> dict:
+    """One value of each of ``parameters`` from an Optuna trial."""
+    values = {}
+    for p in parameters:
+        if p.kind == "int":
+            values[p.name] = trial.suggest_int(p.name, int(p.low), int(p.high))
+        elif p.kind == "choice":
+            values[p.name] = trial.suggest_categorical(p.name, list(p.choices))
+        else:
+            values[p.name] = trial.suggest_float(p.name, p.low, p.high, log=p.kind == "log")
+    return values
+
+
+def in_ranges(values: dict, parameters=PARAMETERS) -> None:
+    """Every value of ``parameters`` in its range (an AssertionError naming it if not)."""
+    for p in parameters:
         x = values[p.name]
         if p.kind == "choice":
             assert x in p.choices, (p.name, x)
         else:
             assert p.low - 1e-12 <= x <= p.high + 1e-12 and math.isfinite(x), (p.name, x)
+
+
+def check(values: dict) -> None:
+    """Every searched value in its range (the literal one included), and a tracking option."""
+    in_ranges(values)
     assert values.get("tracking", "literal") in arena.TRACKING_MODES
