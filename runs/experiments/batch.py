@@ -24,7 +24,6 @@ import arena
 import neural
 import render
 from runs.experiments.onsets import OnsetLog
-from runs.experiments.pipeline import Discs
 from runs.experiments.trial import TrialResult, new_recorder, result_of
 from runs.experiments.trial_config import TrialConfig
 
@@ -98,9 +97,13 @@ class Batch:
         for world in self.worlds.worlds:
             if not np.array_equal(world.walls, self.walls):
                 raise ValueError("trials of one batch must share the arena's walls")
-        self._texture_seeds = np.array([render.as_key(c.shading().texture_seed) for c in trials],
-                                       np.uint64)
-        self._discs = Discs(trials)
+        self._texture_seeds = np.array([render.as_key(c.seed) for c in trials], np.uint64)
+        # TrialConfig.noise_key(frame) is (seed << 32) | frame, frames below 2**32
+        self._noise_keys = np.array([render.as_key(c.noise_key(0)) for c in trials], np.uint64)
+        self._bodies = np.concatenate([
+            np.column_stack([np.zeros((c.robots, 2)), np.full(c.robots, a.robot_radius_m),
+                             np.full(c.robots, c.robot_gray)])
+            for a, c in zip(self.arena_configs, trials)])
         self._own = np.concatenate([np.arange(c.robots, dtype=np.int64) for c in trials])
         self._trials = trials
         self.vision = _groups([v for v, _ in self._params], starts, self._vision_part)
@@ -130,12 +133,13 @@ class Batch:
     def render(self) -> None:
         """Every robot's view of every trial, in one call."""
         poses = self.worlds.poses()
+        discs = self._bodies.copy()
+        discs[:, :2] = poses[:, :2]
         starts = self.worlds.starts
-        keys = np.array([render.as_key(c.noise_key(self.frame)) for c in self._trials],
-                        np.uint64)
         self.views = render.render_scenes(
-            self.camera, poses, self._discs.at(poses), self.walls, self._own, starts, starts,
-            shading=self.shading, noise_keys=keys, texture_seeds=self._texture_seeds)
+            self.camera, poses, discs, self.walls, self._own, starts, starts,
+            shading=self.shading, noise_keys=self._noise_keys | np.uint64(self.frame),
+            texture_seeds=self._texture_seeds)
 
     def see(self) -> None:
         """The vision systems: one call for each run of trials sharing vision

@@ -1,10 +1,9 @@
-"""Poses to views to the vision output: the parts every experiment renders and sees with.
+"""Poses to views to the vision output: the one render-then-see of every experiment.
 
-Closed-loop trials (the frame loop of runs.experiments.batch) and their
-replays make their robots' discs with :class:`Discs`; they, open-loop and
-angular courses, the calibration's bank and the benchmark turn poses into
-views with an :class:`Eye` and views into spikes with a :class:`Sight`, so
-that a change to any reaches all of them at once.
+Closed-loop trials, open-loop and angular courses, the calibration's bank
+and the benchmark all turn poses into views with an :class:`Eye` and views
+into spikes with a :class:`Sight`, so that a change to either reaches all of
+them at once.
 """
 
 from __future__ import annotations
@@ -14,28 +13,7 @@ import numpy as np
 import neural
 import render
 
-__all__ = ["Discs", "Eye", "Sight"]
-
-
-class Discs:
-    """The robots of one or more trials (``configs``, runs.experiments.TrialConfig) as
-    the renderer's discs, trial after trial: x, y, radius and gray."""
-
-    def __init__(self, configs):
-        configs = list(configs)
-        self._template = np.zeros((sum(c.robots for c in configs), 4))
-        row = 0
-        for c in configs:
-            self._template[row:row + c.robots, 2] = c.arena_config().robot_radius_m
-            self._template[row:row + c.robots, 3] = c.robot_gray
-            row += c.robots
-
-    def at(self, poses) -> np.ndarray:
-        """(N, 4): the discs where ``poses`` (N, 3) put the robots; a new array each call,
-        so that one kept by an observer stays that frame's."""
-        discs = self._template.copy()
-        discs[:, :2] = poses[:, :2]
-        return discs
+__all__ = ["Eye", "Sight"]
 
 
 class Eye:
@@ -50,14 +28,6 @@ class Eye:
         """(n, H, W): every observer of one scene, in one call."""
         return render.render_views(self.camera, poses, discs, self.walls, own,
                                    noise_key=noise_key, shading=self.shading)
-
-    def scenes(self, poses, discs, own, starts, noise_keys, texture_seeds) -> np.ndarray:
-        """(N, H, W): the observers of K scenes in one call, scene k's robots rows
-        ``starts[k]:starts[k + 1]`` of ``poses`` and of ``discs``, drawn with its own
-        noise key and texture seed (render.render_scenes)."""
-        return render.render_scenes(self.camera, poses, discs, self.walls, own, starts, starts,
-                                    shading=self.shading, noise_keys=noise_keys,
-                                    texture_seeds=texture_seeds)
 
     def alone(self, pose, discs, own, noise_key: int) -> np.ndarray:
         """(H, W): one observer in a scene of its own (an open-loop repeat sees

@@ -16,7 +16,7 @@ import numpy as np
 import arena
 import neural
 from runs.experiments.onsets import OnsetLog
-from runs.experiments.pipeline import Discs, Eye, Sight
+from runs.experiments.pipeline import Eye, Sight
 from runs.experiments.trial_config import TrialConfig
 
 # TrialConfig lives in trial_config; named here because a trial is run from one
@@ -88,8 +88,10 @@ class Trial:
         self.sight = Sight(Eye(self.camera, self.world.walls, shading), c.vision_params(), n)
         self.vision = self.sight.vision
         self.walls = self.sight.eye.walls
-        self._discs = Discs([c])
-        self.discs = self._discs.at(self.world.poses())
+        self._bodies = np.zeros((n, 4))  # radius and gray; positions come each frame
+        self._bodies[:, 2] = self.arena_config.robot_radius_m
+        self._bodies[:, 3] = c.robot_gray
+        self.discs = self._bodies.copy()
         self.own = np.arange(n, dtype=np.int64)
         self.onsets = OnsetLog(n, c.fps, self.vision.params.recognition.window_frames,
                                self.arena_config.wheel_base_m)
@@ -103,7 +105,9 @@ class Trial:
     def render(self) -> np.ndarray:
         """Every robot's view from the present poses (one call)."""
         poses = self.world.poses()
-        self.discs = self._discs.at(poses)
+        discs = self._bodies.copy()  # this frame's own: an observer may keep the last one
+        discs[:, :2] = poses[:, :2]
+        self.discs = discs
         key = self.config.noise_key(self.frame)
         self.views = self.sight.look_shared(poses, self.discs, self.own, key)
         return self.views
