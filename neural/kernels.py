@@ -31,6 +31,7 @@ from neural.lamina import (
 from neural.lobula import TRANSLATION_RIGHT, potentials_and_spikes, sides, switch
 from neural.medulla import dsn_map, dsn_sum, lateral_rows, lgmd_rows
 from neural.state import (
+    DSN_CHAINS,
     DSN_MAP,
     F_OFF,
     F_ON,
@@ -59,7 +60,7 @@ DEPENDENCIES = ("_jit", "coefficients", "lamina", "lobula", "medulla", "state")
 
 #: The digest of DEPENDENCIES' sources (tests/test_neural_kernels.py), here so
 #: that no edit to them leaves this file, and so the cache's key, as it was.
-DEPENDENCY_DIGEST = "4a9806e176cf0f50"
+DEPENDENCY_DIGEST = "66cdc7f291cfaa37"
 
 _LAYER_PLANES = (F_ON, F_OFF, S_LGMD1, S_LGMD2, DSN_MAP)
 
@@ -84,7 +85,7 @@ def vision_step(coefficients, state, scratch, frames, record, layers, potentials
     coefficients = Coefficients(*coefficients)
     state = VisionState(*state)
     scratch = Scratch(*scratch)
-    planes, padded, lateral = scratch.planes, scratch.padded, scratch.lateral
+    planes, padded, lateral, terms = scratch.planes, scratch.padded, scratch.lateral, scratch.terms
     n, h, w = frames.shape
     stride = row_stride(w)
     # numba does not check bounds: arrays that do not fit would be read past their ends
@@ -96,7 +97,8 @@ def vision_step(coefficients, state, scratch, frames, record, layers, potentials
                   and state.spike_history.shape == (n, n_t, 4)
                   and state.history_position.shape[0] == 1 and state.turning.shape[0] == n)
     fits_scratch = (planes.shape == (N_PLANES, h, stride) and lateral.shape == (2, h + 2, stride)
-                    and padded.shape == (N_PADDED, h + 2 * FAST_RI, w + 2 * FAST_RI))
+                    and padded.shape == (N_PADDED, h + 2 * FAST_RI, w + 2 * FAST_RI)
+                    and terms.shape == (DSN_CHAINS, stride))
     fits_outputs = (potentials.shape == (n, 4) and spikes.shape == (n, 4)
                     and pattern.shape[0] == n and collision.shape[0] == n
                     and (record < 0 or (record < n and layers.shape == (len(_LAYER_PLANES), h, w))))
@@ -144,7 +146,7 @@ def vision_step(coefficients, state, scratch, frames, record, layers, potentials
         state.primed[r] = True
         lateral_rows(delayed, lateral)
         # the models without DSNs do not pay for them (their DSN outputs stay 0)
-        sum_dsn = dsn_sum(planes, delayed[0], delayed[1], offsets, w) if uses_dsns else 0.0
+        sum_dsn = dsn_sum(planes, delayed[0], delayed[1], offsets, w, terms) if uses_dsns else 0.0
         if r == record:
             if uses_dsns:
                 dsn_map(planes, delayed[0], delayed[1], offsets, w)

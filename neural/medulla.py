@@ -9,7 +9,7 @@ import numpy as np
 
 from neural._jit import kernel, ordered_kernel
 from neural.lamina import flush
-from neural.state import DSN_MAP, F_OFF, F_ON, S_LGMD1, S_LGMD2
+from neural.state import DSN_CHAINS, DSN_MAP, F_OFF, F_ON, S_LGMD1, S_LGMD2
 
 __all__ = ["dsn_map", "dsn_sum", "lateral_rows", "lgmd_rows"]
 
@@ -37,65 +37,113 @@ def lateral_rows(delayed, lateral):
 
 
 @ordered_kernel
-def dsn_sum(planes, delayed_on, delayed_off, offsets, w):
-    """The spatial sum of Eq. 9 (ON + OFF Reichardt correlators along x;
-    rightward is positive) over the image's ``w`` columns, offset by offset:
-    loads only, so LLVM vectorises each loop without runtime alias checks.
+def _correlate(d_x, f_xi, d_xi, f_x, e_x, g_xi, e_xi, g_x):
+    """One offset's term of Eq. 9 at a pixel from its eight values: ON (D', F)
+    then OFF (E', G), rightward positive; scalars, so that no call costs a
+    reference count."""
+    return d_x * f_xi - d_xi * f_x + e_x * g_xi - e_xi * g_x  # Eq. 9
 
-    A row's float32 sum is one chain of dependent additions. For the default
-    offsets the loops take two rows at once, so that two chains overlap, and
-    the offsets as constants, so that each plane needs one base register;
-    each row keeps the summation order of the one-row loops below (its tails
-    too, in loops of their own), and with it their bits.
+
+@ordered_kernel
+def _row_sums(terms, rows, w, total):
+    """``total`` plus the float32 sums of rows 0 .. rows - 1 of ``terms``, each
+    in x order, added one by one in row order in float64. A row's sum is one
+    chain of dependent additions, which no vector unit may take apart (that
+    would reorder it); DSN_CHAINS rows' chains are independent, and overlap."""
+    if rows == DSN_CHAINS:
+        r0 = r1 = r2 = r3 = r4 = r5 = r6 = r7 = np.float32(0.0)
+        for x in range(w):
+            r0 += terms[0, x]
+            r1 += terms[1, x]
+            r2 += terms[2, x]
+            r3 += terms[3, x]
+            r4 += terms[4, x]
+            r5 += terms[5, x]
+            r6 += terms[6, x]
+            r7 += terms[7, x]
+        for row in (r0, r1, r2, r3, r4, r5, r6, r7):
+            total += row
+        return total
+    for y in range(rows):
+        row = np.float32(0.0)
+        for x in range(w):
+            row += terms[y, x]
+        total += row
+    return total
+
+
+@ordered_kernel
+def _default_sum(planes, delayed_on, delayed_off, w, terms):
+    """:func:`dsn_sum` for the default offsets (2, 4, 6; w >= 6), DSN_CHAINS
+    rows at a time: their terms into ``terms`` (DSN_CHAINS rows of S floats,
+    which stay in the L1 cache), each row's first w in the order the row
+    sums them, then :func:`_row_sums`.
+
+    Where all three offsets fit, one term a pixel for the three (each F and
+    D' value loaded once), in one flat loop over the rows, which LLVM
+    vectorises with one setup and remainder (its terms past a row's w - 6
+    are overwritten or never read; in the image's last row it stops where
+    its reads would leave the planes); then the tails of offsets 2 and 4.
+    """
+    # every index provably non-negative (max), so that LLVM drops the
+    # negative-index wraparound, which keeps it from vectorising
+    h, s, w = max(planes.shape[1], 0), max(planes.shape[2], 0), max(w, 6)
+    f_on, f_off = planes[F_ON].reshape(h * s), planes[F_OFF].reshape(h * s)
+    d_on, d_off = delayed_on.reshape(h * s), delayed_off.reshape(h * s)
+    out = terms.reshape(DSN_CHAINS * s)
+    last = (h - 1) * s + w - 6  # past the last row's terms of all three offsets
+    total = 0.0
+    for top in range(0, h, DSN_CHAINS):
+        rows = min(DSN_CHAINS, h - top)
+        first = max(top * s, 0)
+        for k in range(min(rows * s, last - first)):
+            j = first + k
+            don, doff, fon, foff = d_on[j], d_off[j], f_on[j], f_off[j]
+            out[k] = (don * (f_on[j + 2] + f_on[j + 4] + f_on[j + 6])
+                      - fon * (d_on[j + 2] + d_on[j + 4] + d_on[j + 6])
+                      + doff * (f_off[j + 2] + f_off[j + 4] + f_off[j + 6])
+                      - foff * (d_off[j + 2] + d_off[j + 4] + d_off[j + 6]))  # Eq. 9
+        for y in range(rows):
+            k = max(y * s + w - 6, 0)
+            for t in range(4):  # offset 2: x = w - 6 .. w - 3
+                j = first + k + t
+                out[k + t] = _correlate(d_on[j], f_on[j + 2], d_on[j + 2], f_on[j],
+                                        d_off[j], f_off[j + 2], d_off[j + 2], f_off[j])
+            for t in range(2):  # offset 4: x = w - 6, w - 5
+                j = first + k + t
+                out[k + 4 + t] = _correlate(d_on[j], f_on[j + 4], d_on[j + 4], f_on[j],
+                                            d_off[j], f_off[j + 4], d_off[j + 4], f_off[j])
+        total = _row_sums(terms, rows, w, total)
+    return total
+
+
+@ordered_kernel
+def dsn_sum(planes, delayed_on, delayed_off, offsets, w, terms):
+    """The spatial sum of Eq. 9 (ON + OFF Reichardt correlators along x;
+    rightward is positive) over the image's ``w`` columns: each row's sum in
+    float32, offset by offset, in x order; the rows' sums in float64.
 
     Compiled without 'reassoc' (neural._jit.ordered_kernel): with it LLVM
     vectorised the row sums in an order of its own choosing, which differed
     between this function compiled alone and its copy inside the vision
     step, so a fresh compile and a load from numba's disk cache gave
-    different bits (tests/test_digest.py checks both).
+    different bits (tests/test_digest.py checks both). The default offsets
+    take :func:`_default_sum`, which sums in this order, several rows at once,
+    ``terms`` (DSN_CHAINS, S) its work space.
     """
     h = planes.shape[1]
     f_on, f_off = planes[F_ON], planes[F_OFF]
     d_on, d_off = delayed_on, delayed_off
     n_c = offsets.shape[0]
-    total = 0.0
-    paired = 0  # rows summed two at a time
     if n_c == 3 and offsets[0] == 2 and offsets[1] == 4 and offsets[2] == 6 and w >= 6:
-        paired = h - h % 2
-        for y in range(0, paired, 2):
-            z = y + 1
-            row = np.float32(0.0)
-            below = np.float32(0.0)
-            for x in range(w - 6):
-                don, doff, fon, foff = d_on[y, x], d_off[y, x], f_on[y, x], f_off[y, x]
-                row += (don * (f_on[y, x + 2] + f_on[y, x + 4] + f_on[y, x + 6])
-                        - fon * (d_on[y, x + 2] + d_on[y, x + 4] + d_on[y, x + 6])
-                        + doff * (f_off[y, x + 2] + f_off[y, x + 4] + f_off[y, x + 6])
-                        - foff * (d_off[y, x + 2] + d_off[y, x + 4] + d_off[y, x + 6]))  # Eq. 9
-                don, doff, fon, foff = d_on[z, x], d_off[z, x], f_on[z, x], f_off[z, x]
-                below += (don * (f_on[z, x + 2] + f_on[z, x + 4] + f_on[z, x + 6])
-                          - fon * (d_on[z, x + 2] + d_on[z, x + 4] + d_on[z, x + 6])
-                          + doff * (f_off[z, x + 2] + f_off[z, x + 4] + f_off[z, x + 6])
-                          - foff * (d_off[z, x + 2] + d_off[z, x + 4] + d_off[z, x + 6]))  # Eq. 9
-            for k in range(n_c):
-                i = max(offsets[k], 0)
-                for x in range(w - 6, w - i):
-                    row += (d_on[y, x] * f_on[y, x + i] - d_on[y, x + i] * f_on[y, x]
-                            + d_off[y, x] * f_off[y, x + i] - d_off[y, x + i] * f_off[y, x])
-            for k in range(n_c):
-                i = max(offsets[k], 0)
-                for x in range(w - 6, w - i):
-                    below += (d_on[z, x] * f_on[z, x + i] - d_on[z, x + i] * f_on[z, x]
-                              + d_off[z, x] * f_off[z, x + i] - d_off[z, x + i] * f_off[z, x])
-            total += row
-            total += below
-    for y in range(paired, h):
+        return _default_sum(planes, d_on, d_off, w, terms)
+    total = 0.0
+    for y in range(h):
         row = np.float32(0.0)
         first = 0
         if n_c == 3:
-            # the default N_c: one loop takes all three offsets where they all
-            # fit (each F and D' value loaded once for the three), then each
-            # offset's own tail
+            # N_c = 3: one loop takes all three offsets where they all fit,
+            # then each offset's own tail
             i0, i1, i2 = max(offsets[0], 0), max(offsets[1], 0), max(offsets[2], 0)
             for x in range(w - max(i0, i1, i2)):
                 don, doff, fon, foff = d_on[y, x], d_off[y, x], f_on[y, x], f_off[y, x]

@@ -15,6 +15,7 @@ from neural._jit import kernel
 from neural.params import VisionParams
 
 __all__ = [
+    "DSN_CHAINS",
     "DSN_MAP",
     "FAST_RE",
     "FAST_RI",
@@ -69,6 +70,9 @@ N_PLANES = 8
 PADDED_P, PADDED_E, PADDED_I = range(3)
 N_PADDED = 3
 
+#: Rows whose Eq. 9 sums medulla.dsn_sum runs side by side (Scratch.terms).
+DSN_CHAINS = 8
+
 
 class Scratch(NamedTuple):
     """Work space of one frame's step; nothing in it carries over, except the
@@ -81,13 +85,15 @@ class Scratch(NamedTuple):
     # overlap once for the image, not once a row (medulla.lgmd_rows)
     lateral: np.ndarray  # (2, H + 2, row_stride(W)) float32
     padded: np.ndarray  # (N_PADDED, H + 2 FAST_RI, W + 2 FAST_RI) float32
+    terms: np.ndarray  # (DSN_CHAINS, row_stride(W)) float32, Eq. 9's terms of a few rows
 
     @classmethod
     def zeros(cls, height: int, width: int) -> Scratch:
         border = 2 * FAST_RI
         return cls(planes=np.zeros((N_PLANES, height, row_stride(width)), np.float32),
                    lateral=np.zeros((2, height + 2, row_stride(width)), np.float32),
-                   padded=np.zeros((N_PADDED, height + border, width + border), np.float32))
+                   padded=np.zeros((N_PADDED, height + border, width + border), np.float32),
+                   terms=np.zeros((DSN_CHAINS, row_stride(width)), np.float32))
 
 
 class VisionState(NamedTuple):
