@@ -23,10 +23,11 @@ def _kernel_alone(batch, seconds):
     import neural
     from runs.bench.kernels import best_rate
 
-    vision = batch.vision[0].part[0]
+    group = batch.vision_groups[0]
+    vision = group.part[0]
     alone = neural.VisionSystem(vision.params, vision.n_robots, vision.height, vision.width)
     alone.state = vision.state.copy()
-    views = batch.views[batch.vision[0].start:batch.vision[0].stop].copy()
+    views = batch.views[group.start:group.stop].copy()
     return best_rate(lambda: alone.step(views), vision.n_robots, seconds)
 
 

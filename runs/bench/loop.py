@@ -51,10 +51,10 @@ def timed_frame(trial, totals):
 #: system, the behaviours and the physics. Each is timed on this trial's own
 #: objects, so that no library is patched.
 SUBSYSTEMS = (
-    ("render", ("sight", "eye"), "shared"),
-    ("neural", ("sight", "vision"), "step"),
+    ("render", ("eye",), "scenes"),
+    ("neural", ("vision",), "step_into"),
     ("control", ("ctrl",), "step"),
-    ("physics", ("world",), "step"),
+    ("physics", ("worlds",), "step"),
 )
 
 
@@ -95,12 +95,13 @@ def bench_loop(counts=COUNTS, frames=600, speed_cm_s=10.0) -> list[dict]:
     being the frame minus those calls: the loop's own Python. The calls are timed
     on the trial's own objects; no module or class is patched.
     """
+    from runs.experiments.batch import EVENT_LAG
     from runs.experiments.trial import Trial, TrialConfig
 
     rows = []
     for n in counts:
         config = TrialConfig(robots=n, speed_cm_s=speed_cm_s, seed=1, minutes=600.0)
-        trial = Trial(config)
+        trial = Trial(config, event_lag=EVENT_LAG)  # as run_trial steps it, unobserved
         for _ in range(30):  # compile / load caches, leave the start-up transient
             trial.step()
         loop = best_block(trial.step, frames)

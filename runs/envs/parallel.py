@@ -135,10 +135,11 @@ class ArenaParallelEnv(ParallelEnv):
         if seed is not None:
             self._stream = stream(seed)
         episode = next_seed(self._stream) if seed is None else int(seed)
-        self.trial = Trial(seeded(self.config, episode))
+        # the agents drive every robot: no paper's controller, and no vision unless observed
+        self.trial = Trial(seeded(self.config, episode), controller=False,
+                           vision=self.observation == "neurons")
         self.agents = list(self.possible_agents)
-        self._frame = 0
-        self._see()
+        self.trial.sense()
         return self._observations(), {a: {} for a in self.agents}
 
     def step(self, actions):
@@ -151,12 +152,10 @@ class ArenaParallelEnv(ParallelEnv):
             if agent in actions:
                 action = np.asarray(actions[agent], np.float64).reshape(2)
                 wheels[:, i] = np.clip(action, -self._top_cm_s, self._top_cm_s) / 100.0
-        trial.world.set_wheels(wheels[0], wheels[1])
-        trial.physics()
-        events = trial.count()
-        self._frame += 1
-        self._see()
-        truncated = self._frame >= self.config.frames
+        trial.act(given=(slice(None), wheels[0], wheels[1]))
+        trial.sense()
+        events = trial.events
+        truncated = trial.frame >= self.config.frames
         rewards = {a: self.reward(events, i) for i, a in enumerate(self.possible_agents)}
         observations = self._observations()
         infos = {a: {"events": [tuple(e) for e in events if e.robot == i]}
@@ -185,11 +184,6 @@ class ArenaParallelEnv(ParallelEnv):
             raise ValueError(f"actions for agents whose episode has ended: {', '.join(ended)}")
         if missing:
             raise ValueError(f"no action for live agents: {', '.join(missing)}")
-
-    def _see(self):
-        self.trial.render()
-        if self.observation == "neurons":
-            self.trial.see()
 
     def _observations(self) -> dict:
         return {a: observe(self.trial, i, self.observation)

@@ -46,32 +46,21 @@ class ArenaEnv(gymnasium.Env):
         self._started = True
         episode = next_seed(self.np_random) if seed is None else int(seed)
         self.trial = Trial(seeded(self.config, episode))
-        self._frame = 0
-        self._see()
+        self.trial.sense()
         return observe(self.trial, 0, self.observation), {}
 
     def step(self, action):
         if self.trial is None:
             raise RuntimeError("call reset() before step()")
         trial = self.trial
-        out = trial.out
-        left, right = trial.ctrl.step(out.pattern, out.collision, out.turning, trial.world.stuck())
-        left, right = left.copy(), right.copy()
         mine = np.clip(np.asarray(action, np.float64).reshape(2), -self._top_cm_s, self._top_cm_s)
-        left[0], right[0] = mine / 100.0
-        trial.world.set_wheels(left, right)
-        trial.physics()
-        events = trial.count()
-        self._frame += 1
-        self._see()
-        truncated = self._frame >= self.config.frames
+        trial.act(given=(0, mine[0] / 100.0, mine[1] / 100.0))  # robot 0's wheels are the action's
+        trial.sense()
+        events = trial.events
+        truncated = trial.frame >= self.config.frames
         info = {"events": [tuple(e) for e in events if e.robot == 0]}
         return (observe(trial, 0, self.observation), self.reward(events, 0), False, truncated,
                 info)
 
     def render(self):
         return topdown_rgb(self.trial) if self.render_mode == "rgb_array" else None
-
-    def _see(self):
-        self.trial.render()
-        self.trial.see()

@@ -63,9 +63,8 @@ class ArenaVectorEnv(VectorEnv):
         configs = [seeded(self.config, s) for s in seeds]
         self.batch = Batch(configs, event_lag=0)  # rewards need each frame's events at once
         assert self.batch.order == list(range(self.num_envs))  # equal keys keep their order
-        self._frame = 0
         self._ended = False
-        self._see()
+        self.batch.sense()
         return self._observations(), {}
 
     def step(self, actions):
@@ -77,20 +76,13 @@ class ArenaVectorEnv(VectorEnv):
             return observations, np.zeros(self.num_envs), zeros, zeros.copy(), infos
         batch = self.batch
         actions = np.asarray(actions, np.float64).reshape(self.num_envs, 2)
-        batch.control()
-        left, right = (w.copy() for w in batch.wheels)
         mine = np.clip(actions, -self._top_cm_s, self._top_cm_s) / 100.0
-        firsts = batch.worlds.starts[:-1]
-        # the batch orders copies by their parameters, which all share: copy k is trial k
-        left[firsts], right[firsts] = mine[:, 0], mine[:, 1]
-        batch.worlds.set_wheels(left, right)
-        before = [len(r.events) for r in batch.recorders]
-        batch.physics()
-        batch.count()
-        events = [r.events[b:] for r, b in zip(batch.recorders, before)]
-        self._frame += 1
-        self._see()
-        truncated = np.full(self.num_envs, self._frame >= self.config.frames)
+        # the batch orders copies by their parameters, which all share: copy k is trial k,
+        # and its robot 0 (the learner) the first of its rows
+        batch.act(given=(batch.worlds.starts[:-1], mine[:, 0], mine[:, 1]))
+        batch.sense()
+        events = batch.frame_events
+        truncated = np.full(self.num_envs, batch.frame >= self.config.frames)
         self._ended = bool(truncated[0])
         rewards = np.array([self.reward(e, 0) for e in events])
         infos = {"events": [[tuple(x) for x in e if x.robot == 0] for e in events]}
@@ -98,10 +90,6 @@ class ArenaVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs):
         self.batch = None
-
-    def _see(self):
-        self.batch.render()
-        self.batch.see()
 
     def _observations(self):
         return np.ascontiguousarray(self.batch.views[self.batch.worlds.starts[:-1]])

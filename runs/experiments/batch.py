@@ -1,21 +1,27 @@
-"""Many closed-loop trials in lockstep, in one process.
+"""The closed-loop frame loop of every trial: K trials in lockstep, in one process.
 
 A :class:`Batch` steps K independent trials (each its own pymunk space,
 seed, robots and event counts) frame by frame together: one render call
 for every robot of every trial, one vision call for the robots of all
 trials that share vision parameters, one controller call for those that
-share behaviour parameters, one wheel conversion. The per-frame Python of
-a trial is then paid once a batch, not once a trial.
+share behaviour parameters, one wheel conversion, one compiled call that
+steps every Chipmunk space (arena.Worlds). The per-frame Python of a trial
+is then paid once a batch, not once a trial. A single trial is a batch of
+one (runs.experiments.trial.Trial) and the environments (runs.envs) step
+through the same frames, so there is one loop to keep right.
+
+A frame is :meth:`sense` (the views, the vision output) then :meth:`act`
+(the wheel speeds, the physics step, the events): an environment observes
+between the two and may give the wheel speeds of the robots it drives.
 
 Every robot's vision and control is computed robot by robot inside those
 calls, and each trial draws from its own generators, so a trial's result
-is bit-identical whether it runs alone (:func:`runs.experiments.trial.run_trial`)
-or in a batch of any size and company (tests/test_batch.py).
+is bit-identical whether it runs alone or in a batch of any size and
+company (tests/test_batch.py).
 """
 
 from __future__ import annotations
 
-import itertools
 import time
 
 import numpy as np
@@ -24,10 +30,14 @@ import arena
 import neural
 import render
 from runs.experiments.onsets import OnsetLog
-from runs.experiments.trial import TrialResult, new_recorder, result_of
+from runs.experiments.pipeline import Discs, Eye
+from runs.experiments.results import Records, TrialResult, new_recorder, result_of
+from runs.experiments.rows import (Before, behaviour_output, groups, onset_trials,
+                                   vision_output)
 from runs.experiments.trial_config import TrialConfig
 
-__all__ = ["BATCH_TRIALS", "Batch", "batch_key", "run_batch"]
+__all__ = ["BATCH_TRIALS", "EVENT_LAG", "SHARED", "Batch", "batch_key", "run_batch",
+           "run_frames"]
 
 #: The most trials a batch steps together (runs.execution.parallel deals them so):
 #: Python's share of a frame, paid once a batch, is then spread over up to 84 robots;
@@ -50,27 +60,26 @@ def batch_key(config: TrialConfig) -> tuple:
     return tuple(getattr(config, name) for name in SHARED)
 
 
-class _Group:
-    """Consecutive robots of the batch that one vision or one controller call serves."""
-
-    def __init__(self, start, stop, part):
-        self.start, self.stop, self.part = start, stop, part
-
-
-def _groups(keys, starts, make):
-    """Runs of equal keys over consecutive trials -> [_Group], ``make(trials)`` its part."""
-    groups, k = [], 0
-    for _, run in itertools.groupby(keys):
-        size = len(list(run))
-        groups.append(_Group(int(starts[k]), int(starts[k + size]), make(range(k, k + size))))
-        k += size
-    return groups
-
-
 class Batch:
-    """``configs`` stepped in lockstep; :meth:`step` advances every trial a frame."""
+    """``configs`` stepped in lockstep; :meth:`step` advances every trial a frame.
 
-    def __init__(self, configs, event_lag: int = EVENT_LAG):
+    ``event_lag``: frames by which events may be labelled late (:meth:`count`);
+    0 labels each frame's own, as observers and environments read them.
+    ``records``: keep per-frame records (``TrialResult.records``).
+    ``controller=False``: no robot follows the paper's controller, every wheel
+    speed is given to :meth:`act`; then ``vision=False`` runs no vision system.
+
+    Rows: the robots of the trials in ``order`` (trial k's are
+    ``worlds.starts[k]:worlds.starts[k + 1]``). After each frame, for the
+    observers (runs.recording.observers): ``poses`` and ``discs`` (what the
+    frame was rendered from), ``views``, ``outs`` (one neural.VisionOutput of
+    every row; the layer maps of row ``record``, when set), ``state`` and
+    ``wheels`` (behaviour states, wheel speeds in m/s), ``frame_events``
+    (each trial's events labelled this frame) and ``frame`` (frames done).
+    """
+
+    def __init__(self, configs, event_lag: int = EVENT_LAG, records: bool = False,
+                 vision: bool = True, controller: bool = True):
         self.configs = list(configs)
         self.event_lag = int(event_lag)
         if self.event_lag < 0:
@@ -79,40 +88,45 @@ class Batch:
             raise ValueError("a batch needs one or more TrialConfig")
         if len({batch_key(c) for c in self.configs}) > 1:
             raise ValueError(f"trials of one batch must share {', '.join(SHARED)}")
+        if controller and not vision:
+            raise ValueError("the paper's controller needs the vision system")
+        if records and not controller:
+            raise ValueError("records need the paper's controller")
         # trials sharing vision (then behaviour) parameters next to each other, so that
         # each call serves consecutive rows; results come back in the configs' order
         params = [(c.vision_params(), c.behaviour_params()) for c in self.configs]
         self.order = sorted(range(len(self.configs)), key=lambda k: tuple(map(repr, params[k])))
-        trials = [self.configs[k] for k in self.order]
+        trials = self._trials = [self.configs[k] for k in self.order]
         self._params = [params[k] for k in self.order]
         self.arena_configs = [c.arena_config() for c in trials]
         self.worlds = arena.Worlds(arena.World(a, seed=c.seed)
                                    for a, c in zip(self.arena_configs, trials))
         starts = self.worlds.starts
         self.recorders = [new_recorder(a) for a in self.arena_configs]
-        first = trials[0]
-        self.camera = first.camera()
-        self.shading = first.shading()
-        self.walls = np.ascontiguousarray(self.worlds.worlds[0].walls, dtype=np.float64)
+        self.camera = trials[0].camera()
+        self.eye = Eye(self.camera, self.worlds.worlds[0].walls, trials[0].shading())
+        self.walls = self.eye.walls
         for world in self.worlds.worlds:
             if not np.array_equal(world.walls, self.walls):
                 raise ValueError("trials of one batch must share the arena's walls")
-        self._texture_seeds = np.array([render.as_key(c.seed) for c in trials], np.uint64)
-        # TrialConfig.noise_key(frame) is (seed << 32) | frame, frames below 2**32
-        self._noise_keys = np.array([render.as_key(c.noise_key(0)) for c in trials], np.uint64)
-        self._bodies = np.concatenate([
-            np.column_stack([np.zeros((c.robots, 2)), np.full(c.robots, a.robot_radius_m),
-                             np.full(c.robots, c.robot_gray)])
-            for a, c in zip(self.arena_configs, trials)])
-        self._own = np.concatenate([np.arange(c.robots, dtype=np.int64) for c in trials])
-        self._trials = trials
-        self.vision = _groups([v for v, _ in self._params], starts, self._vision_part)
+        self._texture_seeds = np.array([render.as_key(c.shading().texture_seed) for c in trials],
+                                       np.uint64)
+        self._discs = Discs(trials)
+        self.own = np.concatenate([np.arange(c.robots, dtype=np.int64) for c in trials])
+        self.vision_groups = (groups([v for v, _ in self._params], starts, self._vision_part)
+                              if vision else [])
         # runs of equal behaviour within runs of equal vision: each lies inside one vision call
-        self.control_groups = _groups(self._params, starts, self._control_part)
+        self.control_groups = (groups(self._params, starts, self._control_part)
+                               if controller else [])
         self.explanations = [[] for _ in trials]
+        self._records = Records(trials[0].frames, self.worlds.n_robots) if records else None
         self._observed = []  # (trial, EventRecorder.observe's) not yet recorded
+        self._no_events = ((),) * len(trials)
         self.frame = 0
-        self.views = self.outs = self.wheels = self._onsets = None
+        self.record = None
+        self.poses = self.discs = self.views = self.outs = self.state = self.wheels = None
+        self.frame_events = self._no_events
+        self._onsets = (None, None)
 
     def _vision_part(self, trials):
         c = self._trials[trials[0]]
@@ -131,57 +145,44 @@ class Batch:
                                          config=self.arena_configs[trials[0]])
 
     def render(self) -> None:
-        """Every robot's view of every trial, in one call."""
-        poses = self.worlds.poses()
-        discs = self._bodies.copy()
-        discs[:, :2] = poses[:, :2]
-        starts = self.worlds.starts
-        self.views = render.render_scenes(
-            self.camera, poses, discs, self.walls, self._own, starts, starts,
-            shading=self.shading, noise_keys=self._noise_keys | np.uint64(self.frame),
-            texture_seeds=self._texture_seeds)
+        """Every robot's view of every trial from the present poses, in one call."""
+        poses = self.poses = self.worlds.poses()
+        self.discs = self._discs.at(poses)
+        keys = np.array([render.as_key(c.noise_key(self.frame)) for c in self._trials],
+                        np.uint64)
+        self.views = self.eye.scenes(poses, self.discs, self.own, self.worlds.starts, keys,
+                                     self._texture_seeds)
 
     def see(self) -> None:
         """The vision systems: one call for each run of trials sharing vision
         parameters, their outputs gathered in one neural.VisionOutput (``outs``)."""
-        views, n = self.views, self.worlds.n_robots
-        potentials, spikes = np.empty((n, 4)), np.empty((n, 4), np.int64)
-        pattern, collision = np.empty(n, np.int64), np.empty(n, np.bool_)
-        turning = np.empty(n)
-        for group in self.vision:
-            a, b, vision = group.start, group.stop, group.part[0]
-            vision.step_into(views[a:b], potentials[a:b], spikes[a:b], pattern[a:b],
-                             collision[a:b])
-            turning[a:b] = vision.state.turning
-        self.outs = neural.VisionOutput(potentials, spikes, pattern, collision, turning)
+        if not self.vision_groups:
+            return
+        self.outs = vision_output(self.vision_groups, self.views, self.record)
 
-    def control(self) -> None:
-        """Behaviours to wheel speeds: one call a run of trials sharing behaviour parameters."""
-        out = self.outs
-        pattern, collision, turning = out.pattern, out.collision, out.turning
-        stuck = self.worlds.stuck()
-        groups = self.control_groups
-        if len(groups) == 1:
-            ctrl = groups[0].part
-            left, right = ctrl.step(pattern, collision, turning, stuck)
-            state, avoid, reflex = ctrl.state, ctrl.avoid_onset, ctrl.reflex_onset
+    def control(self, given=None) -> None:
+        """Behaviours to wheel speeds, one call a run of trials sharing behaviour
+        parameters; ``given`` (rows, left, right) replaces those rows' (m/s)."""
+        n = self.worlds.n_robots
+        if self.control_groups:
+            left, right, state, avoid, reflex = behaviour_output(
+                self.control_groups, self.outs, self.worlds.stuck())
+        elif given is None:
+            raise ValueError("without the paper's controller every wheel speed must be given")
         else:
-            n = self.worlds.n_robots
-            left, right = np.empty(n), np.empty(n)
-            state, avoid, reflex = (np.empty(n, np.int64), np.empty(n, bool), np.empty(n, bool))
-            for group in groups:
-                a, b, ctrl = group.start, group.stop, group.part
-                left[a:b], right[a:b] = ctrl.step(pattern[a:b], collision[a:b], turning[a:b],
-                                                  stuck[a:b])
-                state[a:b], avoid[a:b], reflex[a:b] = (ctrl.state, ctrl.avoid_onset,
-                                                       ctrl.reflex_onset)
+            left, right, state, avoid, reflex = np.zeros(n), np.zeros(n), None, None, None
+        if given is not None:
+            rows, mine_left, mine_right = given
+            left, right = left.copy(), right.copy()
+            left[rows], right[rows] = mine_left, mine_right
         self.worlds.set_wheels(left, right)
-        self.wheels = (left, right)  # m/s; an environment may replace some and set them again
-        for group in self.vision:
-            a, b = group.start, group.stop
-            group.part[1].push(out.spikes[a:b], out.pattern[a:b], state[a:b], left[a:b],
-                               right[a:b])
-        self._onsets = (avoid, reflex)
+        self.wheels, self.state, self._onsets = (left, right), state, (avoid, reflex)
+        if state is not None:
+            out = self.outs
+            for group in self.vision_groups:
+                a, b = group.start, group.stop
+                group.part[1].push(out.spikes[a:b], out.pattern[a:b], state[a:b], left[a:b],
+                                   right[a:b])
 
     def physics(self) -> None:
         self.worlds.step()
@@ -195,10 +196,8 @@ class Batch:
         than each between the frame's kernels. Call :meth:`record_events`
         to have them now."""
         avoid, reflex = self._onsets
+        flagged = onset_trials(avoid, reflex, self.worlds.starts)
         starts = self.worlds.starts
-        onset = np.flatnonzero(avoid | reflex)
-        # the trials with an onset this frame; the others only look for new contacts
-        flagged = set((np.searchsorted(starts, onset, side="right") - 1).tolist())
         for k, (world, recorder) in enumerate(zip(self.worlds.worlds, self.recorders)):
             if k in flagged:
                 a, b = int(starts[k]), int(starts[k + 1])
@@ -207,33 +206,49 @@ class Batch:
                 observed = recorder.observe(world, None, None)
             if observed is not None:
                 self._observed.append((k, observed))
+        if self._records is not None:
+            self._records.keep(self.frame, self.poses, self.outs, self.state)
         self.frame += 1
+        self.frame_events = self._no_events
         if self._observed and (self.event_lag == 0 or self.frame % self.event_lag == 0):
             self.record_events()
 
     def record_events(self) -> None:
-        """Label, count and explain every event noted so far (see :meth:`count`)."""
+        """Label, count and explain every event noted so far (see :meth:`count`);
+        they become ``frame_events``."""
+        events = [[] for _ in self._trials]
         for k, observed in self._observed:
             for event in self.recorders[k].record(observed):
+                events[k].append(event)
                 self.explanations[k].append(self._explain(k, event, observed)
                                             if event.event == "avoid" else None)
         self._observed = []
+        self.frame_events = events
 
-    #: The parts of a frame, in order, as runs.experiments.trial.Trial.PARTS.
+    #: The parts of a frame, in order (benchmarks time them one by one).
     PARTS = ("render", "see", "control", "physics", "count")
 
-    def step(self) -> None:
-        """One frame of every trial: render, see, decide, drive, step, count."""
+    def sense(self) -> None:
+        """The first half of a frame: every view and the vision output."""
         self.render()
         self.see()
-        self.control()
+
+    def act(self, given=None) -> None:
+        """The second half: wheel speeds (``given`` as :meth:`control` takes it),
+        the physics step, the events."""
+        self.control(given)
         self.physics()
         self.count()
 
+    def step(self) -> None:
+        """One frame of every trial: render, see, decide, drive, step, count."""
+        self.sense()
+        self.act()
+
     def _explain(self, k, event, observed):
         robot = int(self.worlds.starts[k]) + event.robot
-        group = next(g for g in self.vision if g.start <= robot < g.stop)
-        world = _Before(observed, self.arena_configs[k])
+        group = next(g for g in self.vision_groups if g.start <= robot < g.stop)
+        world = Before(observed, self.arena_configs[k])
         return group.part[1].describe(event.robot, event.frame, world, slot=robot - group.start)
 
     def results(self, wall_seconds: float) -> list[TrialResult]:
@@ -241,38 +256,38 @@ class Batch:
         (the batch's) is shared among them by their robot-frames."""
         self.record_events()
         total = sum(c.robots for c in self._trials)
-        by_position = [result_of(c, wall_seconds * c.robots / total, recorder, explained)
-                       for c, recorder, explained in zip(self._trials, self.recorders,
-                                                         self.explanations)]
+        starts = self.worlds.starts.tolist()
+        by_position = [
+            result_of(c, wall_seconds * c.robots / total, recorder, explained,
+                      None if self._records is None else self._records.of(a, b))
+            for c, recorder, explained, a, b in zip(self._trials, self.recorders,
+                                                    self.explanations, starts, starts[1:])]
         out = [None] * len(self.configs)
         for position, k in enumerate(self.order):
             out[k] = by_position[position]
         return out
 
 
-class _Before:
-    """A world as OnsetLog.describe reads it, at an observed frame."""
+def run_frames(batch: Batch, observer=None, progress=None) -> list[TrialResult]:
+    """Step ``batch`` to its trials' end; -> :meth:`Batch.results`.
 
-    def __init__(self, observed, config):
-        self._observed, self.config = observed, config
-
-    def previous_poses(self):
-        return self._observed.poses_before
-
-    def previous_velocities(self):
-        return self._observed.velocities_before
-
-
-def run_batch(configs, progress=None) -> list[TrialResult]:
-    """Run ``configs`` (sharing :func:`batch_key`) to their end in lockstep.
-
-    ``progress(frames_done)``, when given, is called every few seconds of
-    simulated time."""
-    batch = Batch(configs)
+    ``observer`` (runs.recording.observers) is asked before each frame whose
+    layer maps it wants (``layers_for``, a row) and reads the batch after it;
+    ``progress(frames_done)`` is called every 10 simulated seconds or so."""
     frames = batch.configs[0].frames
+    layers_for = getattr(observer, "layers_for", None)
     t0 = time.perf_counter()
     for f in range(frames):
+        if layers_for is not None:
+            batch.record = layers_for(f)
         batch.step()
+        if observer is not None:
+            observer(batch)
         if progress is not None and f % 300 == 299:
             progress(f + 1)
     return batch.results(time.perf_counter() - t0)
+
+
+def run_batch(configs, progress=None) -> list[TrialResult]:
+    """Run ``configs`` (sharing :func:`batch_key`) to their end in lockstep."""
+    return run_frames(Batch(configs), progress=progress)

@@ -16,7 +16,7 @@ import dataclasses
 import numpy as np
 
 import arena
-from runs.experiments.pipeline import Eye, Sight
+from runs.experiments.pipeline import Discs, Eye, Sight
 from runs.experiments.trial import TrialConfig
 
 __all__ = ["REPLAY_FRAMES", "SCENES", "replay_config", "replay_onsets"]
@@ -71,20 +71,16 @@ def replay_onsets(config: TrialConfig, poses, onsets, frames_back=REPLAY_FRAMES,
     onsets = list(onsets)
     if not onsets:
         return np.zeros((0, len(SCENES)), bool)
-    n = poses.shape[1]
     eyes = _eyes(config)
-    discs = np.zeros((n, 4))
-    discs[:, 2] = config.arena_config().robot_radius_m
-    discs[:, 3] = config.robot_gray
+    robots = Discs([config])
     sight = Sight(eyes[0], config.vision_params(), len(onsets) * len(SCENES))
     fired = np.zeros((len(onsets), len(SCENES)), bool)
     for k in range(frames_back):
         for j, (f, robot) in enumerate(onsets):
             t = max(f - frames_back + 1 + k, 0)
             frame_poses = np.ascontiguousarray(poses[t], dtype=np.float64)
-            discs[:, :2] = frame_poses[:, :2]
-            sight.views[j * 4:(j + 1) * 4] = _views(eyes, frame_poses, discs, robot,
-                                                    config.noise_key(t))
+            sight.views[j * 4:(j + 1) * 4] = _views(eyes, frame_poses, robots.at(frame_poses),
+                                                    robot, config.noise_key(t))
         out = sight.see()
         if k == frames_back - 1:
             fired[:] = out.collision.reshape(len(onsets), len(SCENES))

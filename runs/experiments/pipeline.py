@@ -1,9 +1,10 @@
-"""Poses to views to the vision output: the one render-then-see of every experiment.
+"""Poses to views to the vision output: the parts every experiment renders and sees with.
 
-Closed-loop trials, open-loop and angular courses, the calibration's bank
-and the benchmark all turn poses into views with an :class:`Eye` and views
-into spikes with a :class:`Sight`, so that a change to either reaches all of
-them at once.
+Closed-loop trials (the frame loop of runs.experiments.batch) and their
+replays make their robots' discs with :class:`Discs`; they, open-loop and
+angular courses, the calibration's bank and the benchmark turn poses into
+views with an :class:`Eye` and views into spikes with a :class:`Sight`, so
+that a change to any reaches all of them at once.
 """
 
 from __future__ import annotations
@@ -13,7 +14,28 @@ import numpy as np
 import neural
 import render
 
-__all__ = ["Eye", "Sight"]
+__all__ = ["Discs", "Eye", "Sight"]
+
+
+class Discs:
+    """The robots of one or more trials (``configs``, runs.experiments.TrialConfig) as
+    the renderer's discs, trial after trial: x, y, radius and gray."""
+
+    def __init__(self, configs):
+        configs = list(configs)
+        self._template = np.zeros((sum(c.robots for c in configs), 4))
+        row = 0
+        for c in configs:
+            self._template[row:row + c.robots, 2] = c.arena_config().robot_radius_m
+            self._template[row:row + c.robots, 3] = c.robot_gray
+            row += c.robots
+
+    def at(self, poses) -> np.ndarray:
+        """(N, 4): the discs where ``poses`` (N, 3) put the robots; a new array each call,
+        so that one kept by an observer stays that frame's."""
+        discs = self._template.copy()
+        discs[:, :2] = poses[:, :2]
+        return discs
 
 
 class Eye:
@@ -29,6 +51,14 @@ class Eye:
         return render.render_views(self.camera, poses, discs, self.walls, own,
                                    noise_key=noise_key, shading=self.shading)
 
+    def scenes(self, poses, discs, own, starts, noise_keys, texture_seeds) -> np.ndarray:
+        """(N, H, W): the observers of K scenes in one call, scene k's robots rows
+        ``starts[k]:starts[k + 1]`` of ``poses`` and of ``discs``, drawn with its own
+        noise key and texture seed (render.render_scenes)."""
+        return render.render_scenes(self.camera, poses, discs, self.walls, own, starts, starts,
+                                    shading=self.shading, noise_keys=noise_keys,
+                                    texture_seeds=texture_seeds)
+
     def alone(self, pose, discs, own, noise_key: int) -> np.ndarray:
         """(H, W): one observer in a scene of its own (an open-loop repeat sees
         only its own stimulus)."""
@@ -43,11 +73,6 @@ class Sight:
         self.eye = eye
         self.vision = neural.VisionSystem(params, n_views, eye.camera.height, eye.camera.width)
         self.views = np.zeros((n_views, eye.camera.height, eye.camera.width), np.uint8)
-
-    def look_shared(self, poses, discs, own, noise_key: int) -> np.ndarray:
-        """Render every view from one scene; they become the views :meth:`see` reads."""
-        self.views = self.eye.shared(poses, discs, own, noise_key)
-        return self.views
 
     def look_alone(self, index: int, pose, discs, own, noise_key: int) -> None:
         """Render view ``index`` from a scene of its own."""
