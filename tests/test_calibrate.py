@@ -2,6 +2,7 @@
 
 import concurrent.futures as cf
 import csv
+import json
 
 import numpy as np
 import pytest
@@ -142,7 +143,25 @@ def test_calibrate_command(tmp_path, capsys):
     assert (out / "claims.png").stat().st_size > 10_000
 
 
+def test_calibrate_without_a_check_leaves_it_out_of_the_objective_only(tmp_path):
+    out = tmp_path / "cal"
+    assert main(["calibrate", "--out", str(out), "--trials", "3", "--repeats", "1",
+                 "--workers", "1", "--without", "own_run_dsns_silent"]) == 0
+    records = json.loads((out / "candidates.json").read_text())
+    for r in records:
+        claims = {k: tuple(v) for k, v in r["claims"].items()}
+        assert "own_run_dsns_silent" in claims  # still reported
+        kept = {k: v for k, v in claims.items() if k != "own_run_dsns_silent"}
+        assert r["score"] == pytest.approx(score(kept))
+    assert "left out own_run_dsns_silent" in (out / "report.md").read_text()
+    first = (out / "profile.toml").read_text().splitlines()[0]
+    assert "--without own_run_dsns_silent" in first and "not the shipped" in first
+
+
 @pytest.mark.parametrize("argv, message", [
+    (["calibrate", "--out", "x", "--without", "own_run"], "--without: unknown"),
+    (["calibrate", "--out", "x", "--without", "own_run_dsns_silent", "own_run_dsns_silent"],
+     "--without lists 'own_run_dsns_silent' twice"),
     (["calibrate", "--out", "/proc/nope", "--trials", "2"], "cannot write to --out"),
     (["calibrate", "--out", "x", "--trials", "0"], "--trials must be in"),
     (["calibrate", "--out", "x", "--repeats", "0"], "repeats must be an int"),

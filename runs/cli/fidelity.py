@@ -100,12 +100,15 @@ def _cmd_calibrate(args) -> int:
     _check_runner(args)
     if not 1 <= args.trials <= 100_000:
         raise UserError(f"--trials must be in [1, 100000], got {args.trials}")
-    if not 0 <= args.seed < 2**31:
-        raise UserError(f"--seed must be in [0, 2**31), got {args.seed}")
+    from runs.experiments.trial import TrialConfig
+
+    checks.field("--seed", args.seed, TrialConfig, "seed")  # one range for every seed
     try:
         spec = BankSpec(repeats=args.repeats, seed=args.seed)
     except ValueError as error:
         raise checks.relabel(error, {"repeats": "--repeats", "seed": "--seed"}) from None
+    names = claim_names(spec)
+    without = checks.names("--without", args.without, names) if args.without else ()
     out = _out_dir(args.out)
     from runs.execution.progress import announce_compile
 
@@ -124,14 +127,14 @@ def _cmd_calibrate(args) -> int:
         try:
             jobs = -(-min(calibrate.ROUND, args.trials) // calibrate.JOB)  # a round's jobs
             with executor(args.workers, args.scheduler, jobs=jobs) as pool:
-                records = calibrate.search(args.trials, args.seed, spec, pool, progress=progress)
+                records = calibrate.search(args.trials, args.seed, spec, pool, progress=progress,
+                                           without=without)
         except Interrupted as stop:
             stopped, records = stop, getattr(stop, "records", [])
     if not records:
         raise stopped or UserError("no candidate was evaluated")
-    names = claim_names(spec)
     write_json_atomic(out / "candidates.json", records)
-    files = calibrate_report.write_outputs(out, records, names, args.seed)
+    files = calibrate_report.write_outputs(out, records, names, args.seed, without)
     chosen = calibrate.best(records)
     literal = records[0]["claims_by_tracking"]["literal"]
     families = len(claim_families(names))
@@ -205,6 +208,9 @@ def register(sub) -> None:
     cal.add_argument("--seed", type=int, default=0, help="sampler and bank seed (default 0)")
     cal.add_argument("--repeats", type=int, default=3,
                      help="repeats of each open-loop course (default 3)")
+    cal.add_argument("--without", nargs="+", metavar="CHECK",
+                     help="checks the objective leaves out (still reported), e.g. "
+                          "own_run_dsns_silent")
     cal.add_argument("--workers", type=int, help="local worker processes (default: every core)")
     cal.add_argument("--scheduler", help="a Dask scheduler address (tcp://host:port)")
     cal.set_defaults(run=_cmd_calibrate)

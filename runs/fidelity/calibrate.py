@@ -30,22 +30,30 @@ ROUND = 32
 JOB = 8
 
 
-def family_score(claims: dict) -> float:
-    """Each claim family weighs one: the share of its checks that hold, summed."""
+def family_score(claims: dict, without=()) -> float:
+    """Each claim family weighs one: the share of its checks that hold, summed
+    (the checks named in ``without`` left out)."""
+    claims = _kept(claims, without)
     return sum(np.mean([claims[n][0] for n in checks])
                for checks in claim_families(list(claims)).values())
 
 
-def score(claims: dict) -> float:
+def score(claims: dict, without=()) -> float:
     """The family score, plus less than a twelfth of a family for the mean
-    margin (log-spikes), which only breaks ties."""
+    margin (log-spikes), which only breaks ties; ``without``: checks left out."""
+    claims = _kept(claims, without)
     margins = [max(min(m, 3.0), -3.0) for _, m in claims.values()]
     return float(family_score(claims) + 0.02 * (1.0 + math.tanh(float(np.mean(margins)) / 2.0)))
 
 
-def evaluate_candidates(spec: dict, candidates: list[dict]) -> list[dict]:
+def _kept(claims: dict, without) -> dict:
+    return {k: v for k, v in claims.items() if k not in without} if without else claims
+
+
+def evaluate_candidates(spec: dict, candidates: list[dict], without=()) -> list[dict]:
     """The unit of work of a worker: render the bank, check every candidate
-    under each tracking option (the option only moves the own-turn claims).
+    under each tracking option (the option only moves the own-turn claims);
+    ``without``: checks the objective leaves out (they are still reported).
 
     -> one a candidate: {"tracking": the option kept (the rate limit only if it
     meets more claims), "claims": {name: [holds, margin]} under it,
@@ -63,7 +71,7 @@ def evaluate_candidates(spec: dict, candidates: list[dict]) -> list[dict]:
         for option in search_space.TRACKING:
             claims = evaluate(results, bank_spec, option, baselines)
             by[option] = {k: [bool(h), float(m)] for k, (h, m) in claims.items()}
-        held = {option: family_score(c) for option, c in by.items()}
+        held = {option: family_score(c, without) for option, c in by.items()}
         kept = "rate_limit" if held["rate_limit"] > held["literal"] else "literal"
         out.append({"tracking": kept, "claims": by[kept],
                     "turn_limit": tracking_limit(results, bank_spec, kept),
@@ -75,10 +83,12 @@ def _suggest(trial) -> dict:
     return search_space.suggest(trial)
 
 
-def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> list[dict]:
+def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None,
+           without=()) -> list[dict]:
     """Run the search; -> one record a candidate, in order: {"number", "values",
     "tracking", "claims", "turn_limit", "claims_by_tracking", "score"}. Candidate 0
     has the literal profile's vision (its literal tracking: claims_by_tracking).
+    ``without``: check names the objective leaves out (the records keep them).
 
     ``pool`` is a concurrent.futures executor; ``progress(k)`` is called as
     candidates finish. Stopped early, it raises runs.execution.stopping.Interrupted with the
@@ -98,7 +108,8 @@ def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> lis
         while len(records) < n_trials:
             trials = [study.ask() for _ in range(min(ROUND, n_trials - len(records)))]
             values = [_suggest(t) for t in trials]
-            jobs = [pool.submit(evaluate_candidates, spec_dict, values[k:k + JOB])
+            jobs = [pool.submit(evaluate_candidates, spec_dict, values[k:k + JOB],
+                                tuple(without))
                     for k in range(0, len(values), JOB)]
             results = []
             for job in jobs:
@@ -106,7 +117,7 @@ def search(n_trials: int, seed: int, spec: BankSpec, pool, progress=None) -> lis
                 if progress is not None:
                     progress(len(records) + len(results))
             for trial, v, r in zip(trials, values, results):
-                s = score({k: tuple(x) for k, x in r["claims"].items()})
+                s = score({k: tuple(x) for k, x in r["claims"].items()}, without)
                 study.tell(trial, s)
                 records.append({"number": trial.number, "values": {**v, "tracking": r["tracking"]},
                                 **r, "score": s})

@@ -40,13 +40,15 @@ def conflicts(records, names) -> dict:
     return {"never": never, "pairs": pairs, "cost": cost, "most": int(total.max())}
 
 
-def profile_toml(record, n_candidates, seed) -> str:
+def profile_toml(record, n_candidates, seed, without=()) -> str:
     """The best candidate as a profile (loadable with --config and --profile)."""
     profile = search_space.to_profile(record["values"], record["turn_limit"])
     held = sum(h for h, _ in record["claims"].values())
     families = len(claim_families(list(record["claims"])))
     lines = [f"# synvis profile \"calibrated\": written by synvis calibrate (seed {seed}, "
-             f"{n_candidates} candidates)",
+             f"{n_candidates} candidates)" if not without else
+             f"# a profile written by synvis calibrate --without {' '.join(without)} (seed "
+             f"{seed}, {n_candidates} candidates): not the shipped calibrated profile",
              f"# on the paper's open-loop claims only: {family_score(record['claims']):.2f} of "
              f"{families} claims, {held} of {len(record['claims'])} checks (report.md).",
              "# Never fitted to Table II.", "[trial]"]
@@ -77,7 +79,7 @@ def _fmt(x):
     return f"{x:.4g}" if isinstance(x, float) else str(x)
 
 
-def report_markdown(records, names, seed, literal, chosen) -> str:
+def report_markdown(records, names, seed, literal, chosen, without=()) -> str:
     c = conflicts(records, names)
     families = claim_families(names)
     family_of = {n: f for f, checks in families.items() for n in checks}
@@ -90,6 +92,10 @@ def report_markdown(records, names, seed, literal, chosen) -> str:
              f"hold. The literal profile scores **{f_lit:.2f} of {len(families)}** "
              f"({n_lit} of {len(names)} checks); the best candidate (#{chosen['number']}) "
              f"**{f_cal:.2f}** ({n_cal} checks); no candidate met more than {c['most']} checks.",
+             *([] if not without else [
+                 "", f"The objective left out {', '.join(without)} (the best candidate is the "
+                 "best on the other checks; the left-out checks are reported below all the "
+                 "same)."]),
              "", "## Claims and their checks", "",
              "| claim | check | literal | calibrated | candidates meeting it | "
              "most checks met alongside it |", "|---|---|---|---|---|---|"]
@@ -165,15 +171,15 @@ def literal_record(records) -> dict:
             "tracking": "literal", "turn_limit": None}
 
 
-def write_outputs(out_dir, records, names, seed) -> dict:
-    """Every file; -> their paths."""
+def write_outputs(out_dir, records, names, seed, without=()) -> dict:
+    """Every file; -> their paths. ``without``: the checks the objective left out."""
     out_dir = pathlib.Path(out_dir)
     literal, chosen = literal_record(records), best(records)
     files = {"profile": out_dir / "profile.toml", "report": out_dir / "report.md",
              "candidates": out_dir / "candidates.csv", "figure": out_dir / "claims.png",
              "provenance": out_dir / "provenance.json"}
-    files["profile"].write_text(profile_toml(chosen, len(records), seed))
-    files["report"].write_text(report_markdown(records, names, seed, literal, chosen))
+    files["profile"].write_text(profile_toml(chosen, len(records), seed, without))
+    files["report"].write_text(report_markdown(records, names, seed, literal, chosen, without))
     _write_candidates(files["candidates"], records, names)
     _plot(files["figure"], records, names, literal, chosen)
     write_json_atomic(files["provenance"], provenance())
