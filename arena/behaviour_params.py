@@ -7,7 +7,7 @@ The behaviours themselves are in :mod:`arena.behaviour`.
 import math
 from dataclasses import dataclass
 
-import numpy as np
+from arena._fields import check_fields, choice, number
 
 __all__ = [
     "IRRELEVANT",
@@ -68,47 +68,22 @@ class BehaviourParams:
       one more: spikes a turn fired stay in the window that long).
     """
 
-    speed_cm_s: float = 6.0
-    gain_v: float = 1.0
-    gain_w: float = 10.0
-    avoid_wheel_speed_cm_s: float = 10.0
-    avoid_min_turn_rad: float = math.pi
-    avoid_max_turn_rad: float = 1.25 * math.pi
-    collision_settle_s: float = 0.5
-    reflex_refractory_s: float = 1.0
-    tracking: str = "literal"
-    turn_limit_rad_s: float = 0.2
-    efference_hold_s: float = 0.15
+    speed_cm_s: float = number(6.0)
+    gain_v: float = number(1.0)
+    gain_w: float = number(10.0)
+    avoid_wheel_speed_cm_s: float = number(10.0, 0, low_open=True)
+    avoid_min_turn_rad: float = number(math.pi, 0, low_open=True)
+    avoid_max_turn_rad: float = number(1.25 * math.pi)
+    collision_settle_s: float = number(0.5, 0, low_open=True)
+    reflex_refractory_s: float = number(1.0, 0, low_open=True)
+    tracking: str = choice("literal", TRACKING_MODES)
+    turn_limit_rad_s: float = number(0.2, 0)
+    efference_hold_s: float = number(0.15, 0)
 
     def __post_init__(self):
-        if self.tracking not in TRACKING_MODES:
-            raise ValueError(f"BehaviourParams.tracking must be one of "
-                             f"{', '.join(TRACKING_MODES)}, got {self.tracking!r}")
-        for names, ok, what in _CHECKS:
-            for name in names:
-                value = getattr(self, name)
-                if not ok(value):
-                    raise ValueError(f"BehaviourParams.{name} must be {what}, got {value!r}")
-        top = self.avoid_max_turn_rad
-        if not (_finite(top) and top >= self.avoid_min_turn_rad):
+        check_fields(self, "BehaviourParams.")
+        if self.avoid_max_turn_rad < self.avoid_min_turn_rad:
             raise ValueError(
                 f"BehaviourParams.avoid_max_turn_rad must be >= avoid_min_turn_rad "
-                f"({self.avoid_min_turn_rad}), got {top!r}"
+                f"({self.avoid_min_turn_rad}), got {self.avoid_max_turn_rad!r}"
             )
-
-
-def _is_number(value):
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-
-
-def _finite(value):
-    return _is_number(value) and math.isfinite(value)
-
-
-_CHECKS = (
-    (("turn_limit_rad_s", "efference_hold_s"), lambda v: _finite(v) and v >= 0,
-     "a finite number >= 0"),
-    (("speed_cm_s", "gain_v", "gain_w"), _finite, "a finite number"),
-    (("avoid_wheel_speed_cm_s", "avoid_min_turn_rad", "reflex_refractory_s",
-      "collision_settle_s"), lambda v: _finite(v) and v > 0, "a finite number > 0"),
-)

@@ -8,31 +8,13 @@ reads it from here, and trials hand the same value to the camera.
 import math
 from dataclasses import dataclass
 
-import numpy as np
+from arena._fields import check_fields, integer, number
 
 __all__ = ["ArenaConfig"]
 
 
-def _check(cls, name, value, ok, what):
-    if not ok:
-        raise ValueError(f"{cls}.{name} must be {what}, got {value!r}")
-
-
-def _is_int(value):
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
-
-
-_POSITIVE = ("width_m", "height_m", "robot_radius_m", "wheel_base_m", "max_speed_m_s", "fps",
-             "robot_mass_kg", "traction_force_n", "collision_slop_m", "wall_thickness_m",
-             "stuck_after_s")
-_NON_NEGATIVE = ("friction", "placement_gap_m")
-_C = "ArenaConfig"
-
-
-def _finite_positive(value):
-    numeric = isinstance(value, (int, float, np.floating, np.integer))
-    numeric = numeric and not isinstance(value, bool)
-    return numeric and math.isfinite(value) and value > 0
+def _positive(default):
+    return number(default, 0, low_open=True)
 
 
 @dataclass(frozen=True)
@@ -70,30 +52,29 @@ class ArenaConfig:
     - ``contact_merge_frames`` 3 (0.1 s): see ``arena.contacts``.
     """
 
-    width_m: float = 0.70
-    height_m: float = 0.55
-    n_robots: int = 4
-    robot_radius_m: float = 0.02
-    wheel_base_m: float = 0.035
-    max_speed_m_s: float = 0.35
-    fps: float = 30.0
-    substeps: int = 8
-    steer_every: int = 4
-    field_of_view_deg: float = 70.0
-    robot_mass_kg: float = 0.05
-    traction_force_n: float = 2.0
-    friction: float = 0.3
-    elasticity: float = 0.0
-    collision_slop_m: float = 1e-4
-    wall_thickness_m: float = 0.01
-    placement_gap_m: float = 0.01
-    stuck_after_s: float = 1.0
-    contact_merge_frames: int = 3
+    width_m: float = _positive(0.70)
+    height_m: float = _positive(0.55)
+    n_robots: int = integer(4, 1)
+    robot_radius_m: float = _positive(0.02)
+    wheel_base_m: float = _positive(0.035)
+    max_speed_m_s: float = _positive(0.35)
+    fps: float = _positive(30.0)
+    substeps: int = integer(8, 1)
+    steer_every: int = integer(4, 1)
+    field_of_view_deg: float = number(70.0, 0, 360, low_open=True, high_open=True)
+    robot_mass_kg: float = _positive(0.05)
+    traction_force_n: float = _positive(2.0)
+    friction: float = number(0.3, 0)
+    elasticity: float = number(0.0, 0, 1)
+    collision_slop_m: float = _positive(1e-4)
+    wall_thickness_m: float = _positive(0.01)
+    placement_gap_m: float = number(0.01, 0)
+    stuck_after_s: float = _positive(1.0)
+    contact_merge_frames: int = integer(3, 0)
 
     def __post_init__(self):
-        _check_numbers(self)
-        _check_counts(self)
-        _check_geometry(self)
+        check_fields(self, "ArenaConfig.")
+        _check_relations(self)
 
     @property
     def frame_dt_s(self):
@@ -128,35 +109,17 @@ class ArenaConfig:
         return self.stuck_after_s * self.fps
 
 
-def _check_numbers(cfg):
-    for name in _POSITIVE:
-        value = getattr(cfg, name)
-        _check(_C, name, value, _finite_positive(value), "a finite number > 0")
-    for name in _NON_NEGATIVE:
-        value = getattr(cfg, name)
-        ok = _finite_positive(value) or value == 0
-        _check(_C, name, value, ok, "a finite number >= 0")
-    e = cfg.elasticity
-    _check(_C, "elasticity", e, _finite_positive(e) and e <= 1 or e == 0, "in [0, 1]")
-    f = cfg.field_of_view_deg
-    _check(_C, "field_of_view_deg", f, _finite_positive(f) and f < 360, "in (0, 360)")
+def _check(name, value, ok, what):
+    if not ok:
+        raise ValueError(f"ArenaConfig.{name} must be {what}, got {value!r}")
 
 
-def _check_counts(cfg):
-    n = cfg.n_robots
-    _check(_C, "n_robots", n, _is_int(n) and n >= 1, "an integer >= 1")
-    s = cfg.substeps
-    _check(_C, "substeps", s, _is_int(s) and s >= 1, "an integer >= 1")
-    e = cfg.steer_every
-    _check(_C, "steer_every", e, _is_int(e) and e >= 1 and s % e == 0,
-           f"an integer >= 1 dividing substeps={s}")
-    m = cfg.contact_merge_frames
-    _check(_C, "contact_merge_frames", m, _is_int(m) and m >= 0, "an integer >= 0")
-
-
-def _check_geometry(cfg):
+def _check_relations(cfg):
+    """What one field's range cannot say: the bounds that depend on another field."""
+    s, e = cfg.substeps, cfg.steer_every
+    _check("steer_every", e, s % e == 0, f"an int >= 1 dividing substeps={s}")
     d = 2 * cfg.robot_radius_m
-    _check(_C, "robot_radius_m", cfg.robot_radius_m, d < min(cfg.width_m, cfg.height_m),
+    _check("robot_radius_m", cfg.robot_radius_m, d < min(cfg.width_m, cfg.height_m),
            "smaller than half the arena's shorter side")
-    _check(_C, "wheel_base_m", cfg.wheel_base_m, cfg.wheel_base_m <= d,
+    _check("wheel_base_m", cfg.wheel_base_m, cfg.wheel_base_m <= d,
            f"<= the robot diameter {d}")

@@ -16,10 +16,9 @@ report the rates under each, from the same trials.
   the edge of the view hit from the side, HwR).
 """
 
-import math
 from dataclasses import dataclass
 
-import numpy as np
+from arena._fields import check_fields, choice, number
 
 __all__ = ["CONTACT_VIEWS", "RULE_SET_NAMES", "EventRules", "rule_set"]
 
@@ -51,29 +50,15 @@ class EventRules:
       disc was in view; "centre": only when its centre was.
     """
 
-    horizon_s: float = 1.5
-    contact_margin_m: float = 0.005
-    view_range_m: float = 0.30
-    wall_ahead_m: float = 0.15
-    wall_view_margin_deg: float = 30.0
-    contact_view: str = "edge"
+    horizon_s: float = number(1.5, 0, low_open=True)
+    contact_margin_m: float = number(0.005, 0)
+    view_range_m: float = number(0.30, 0, low_open=True)
+    wall_ahead_m: float = number(0.15, 0, low_open=True)
+    wall_view_margin_deg: float = number(30.0, 0, 180, high_open=True)
+    contact_view: str = choice("edge", CONTACT_VIEWS)
 
     def __post_init__(self):
-        for name in ("horizon_s", "view_range_m", "wall_ahead_m"):
-            value = getattr(self, name)
-            if not (_number(value) and value > 0):
-                raise ValueError(f"EventRules.{name} must be a number > 0, got {value!r}")
-        for name in ("contact_margin_m", "wall_view_margin_deg"):
-            value = getattr(self, name)
-            if not (_number(value) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"EventRules.{name} must be a finite number >= 0, got {value!r}")
-        if self.wall_view_margin_deg >= 180:
-            raise ValueError(
-                f"EventRules.wall_view_margin_deg must be < 180, got {self.wall_view_margin_deg!r}"
-            )
-        if self.contact_view not in CONTACT_VIEWS:
-            raise ValueError(f"EventRules.contact_view must be one of "
-                             f"{', '.join(CONTACT_VIEWS)}, got {self.contact_view!r}")
+        check_fields(self, "EventRules.")
 
 
 def rule_set(name: str) -> EventRules:
@@ -84,7 +69,3 @@ def rule_set(name: str) -> EventRules:
         return EventRules(contact_margin_m=0.04, contact_view="centre")
     raise ValueError(f"unknown rule set {name!r}; choose one of {', '.join(RULE_SET_NAMES)}")
 
-
-def _number(value):
-    numeric = isinstance(value, (int, float, np.integer, np.floating))
-    return numeric and not isinstance(value, bool) and not math.isnan(value)

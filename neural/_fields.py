@@ -12,17 +12,20 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
+
 __all__ = ["check_fields", "choice", "integer", "layer", "number", "with_overrides"]
 
 
 def number(default: float, low: float, high: float):
-    """A float field in [low, high] (an int is accepted, a bool is not)."""
+    """A float field in [low, high]: a Python or NumPy real (an int too), never a
+    bool or NaN; every bound is finite, so an infinity is out of range."""
     return dataclasses.field(default=default, metadata={"kind": float, "range": (low, high)})
 
 
 def integer(default: int, low: int, high: int, *, odd: bool = False):
-    """An int field in [low, high]: floats and bools are rejected, as a float
-    would be truncated, or fail, somewhere downstream."""
+    """An int field in [low, high]: a Python or NumPy integer; floats and bools
+    are rejected, as a float would be truncated, or fail, somewhere downstream."""
     return dataclasses.field(default=default,
                              metadata={"kind": int, "range": (low, high), "odd": odd})
 
@@ -38,15 +41,29 @@ def layer(cls, factory=None):
     return dataclasses.field(default_factory=factory or cls, metadata={"kind": cls})
 
 
+def _is_integer(value) -> bool:
+    # a bool is an int to Python, never a count to a user
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+
+
 def _number_ok(value, low, high) -> bool:
     # NaN fails the comparison too, so it is rejected with the same message
-    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    number = _is_integer(value) or isinstance(value, (float, np.floating))
     return number and low <= value <= high
 
 
 def _integer_ok(value, low, high, odd) -> bool:
-    integral = isinstance(value, int) and not isinstance(value, bool)
-    return integral and low <= value <= high and (not odd or value % 2 == 1)
+    return _is_integer(value) and low <= value <= high and (not odd or value % 2 == 1)
+
+
+def _plain(value):
+    """A NumPy scalar as the Python int or float of the same value: the
+    parameters then hash, compare and print alike wherever a value came from."""
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    return value
 
 
 def check_fields(params, prefix: str) -> None:
@@ -60,11 +77,13 @@ def check_fields(params, prefix: str) -> None:
             low, high = spec.metadata["range"]
             if not _number_ok(value, low, high):
                 raise ValueError(f"{name} must be in [{low}, {high}], got {value!r}")
+            object.__setattr__(params, spec.name, _plain(value))
         elif kind is int:
             low, high = spec.metadata["range"]
             if not _integer_ok(value, low, high, spec.metadata["odd"]):
                 what = "an odd int" if spec.metadata["odd"] else "an int"
                 raise ValueError(f"{name} must be {what} in [{low}, {high}], got {value!r}")
+            object.__setattr__(params, spec.name, _plain(value))
         elif kind is str:
             options = spec.metadata["choices"]
             if value not in options:

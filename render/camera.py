@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from render._fields import check_fields, integer, number
 from render.kernel_args import CameraNumbers
 from render.noise import noise_table
 
@@ -24,29 +25,15 @@ class Camera:
     ``cy - focal_px * (h - mount_height_m) / z``.
     """
 
-    width: int = 99
-    height: int = 72
-    fov_deg: float = 70.0
-    mount_height_m: float = 0.025  # lens height above the floor
-    forward_offset_m: float = 0.018  # lens ahead of the robot centre, inside the 2 cm shell
-    noise_std: float = 0.0  # sensor noise, gray levels (0-255 scale)
+    width: int = integer(99, 1)
+    height: int = integer(72, 1)
+    fov_deg: float = number(70.0, 0, 180, low_open=True, high_open=True)
+    mount_height_m: float = number(0.025, 0, low_open=True)  # lens height above the floor
+    forward_offset_m: float = number(0.018)  # lens ahead of the centre, inside the 2 cm shell
+    noise_std: float = number(0.0, 0)  # sensor noise, gray levels (0-255 scale)
 
     def __post_init__(self):
-        for name in ("width", "height"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"Camera.{name} must be a positive int, got {value!r}")
-        for name in ("fov_deg", "mount_height_m", "forward_offset_m", "noise_std"):
-            value = getattr(self, name)
-            number = isinstance(value, (int, float, np.floating, np.integer))
-            if not number or isinstance(value, bool) or not math.isfinite(value):
-                raise ValueError(f"Camera.{name} must be a finite number, got {value!r}")
-        if not 0.0 < self.fov_deg < 180.0:
-            raise ValueError(f"Camera.fov_deg must be in (0, 180), got {self.fov_deg!r}")
-        if self.mount_height_m <= 0.0:
-            raise ValueError(f"Camera.mount_height_m must be > 0, got {self.mount_height_m!r}")
-        if self.noise_std < 0.0:
-            raise ValueError(f"Camera.noise_std must be >= 0, got {self.noise_std!r}")
+        check_fields(self, "Camera.")
 
     @functools.cached_property
     def noise_table(self) -> np.ndarray:

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from render._fields import check_fields, choice, integer, number
 from render.hashing import as_key
 from render.kernel_args import ShadingNumbers
 from render.texture import TEXTURES
@@ -23,37 +24,26 @@ class Shading:
     Gray levels are in [0, 1] (0 black, 1 white; scaled by 255 in the image).
     """
 
-    texture: str = "stripes"  # "stripes", "checkers" or "random" (seeded gray bands)
-    texture_period_m: float = 0.04  # one dark + one light band (or checker pair) along the wall
-    texture_seed: int = 0  # seed of the "random" texture
-    wall_height_m: float = 0.10
-    wall_dark: float = 0.45  # texture gray levels; "random" draws uniformly between them
-    wall_light: float = 0.88
-    floor_gray: float = 0.55
-    background_gray: float = 0.80  # above the walls
-    robot_height_m: float = ROBOT_HEIGHT_M  # used when discs has no height column
+    texture: str = choice("stripes", tuple(TEXTURES))
+    """"stripes", "checkers" or "random" (seeded gray bands)."""
+    texture_period_m: float = number(0.04, 0, low_open=True)
+    """One dark + one light band (or checker pair) along the wall."""
+    texture_seed: int = integer(0)  # seed of the "random" texture
+    wall_height_m: float = number(0.10, 0, low_open=True)
+    wall_dark: float = number(0.45, 0, 1)
+    """Texture gray levels (with ``wall_light``); "random" draws uniformly between them."""
+    wall_light: float = number(0.88, 0, 1)
+    floor_gray: float = number(0.55, 0, 1)
+    background_gray: float = number(0.80, 0, 1)  # above the walls
+    robot_height_m: float = number(ROBOT_HEIGHT_M, 0, low_open=True)
+    """Used when discs has no height column."""
     antialias: bool = True  # supersampled columns and fractional coverage at span edges
-    rays_per_column: int = 4  # used when antialias is True
+    rays_per_column: int = integer(4, 1, 64)  # used when antialias is True
 
     def __post_init__(self):
-        if self.texture not in TEXTURES:
-            raise ValueError(f"texture must be one of {sorted(TEXTURES)}, got {self.texture!r}")
-        for name in ("texture_seed", "rays_per_column"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-                raise ValueError(f"{name} must be an int, got {value!r}")
-        if not 1 <= self.rays_per_column <= 64:
-            raise ValueError(f"rays_per_column must be in [1, 64], got {self.rays_per_column!r}")
+        check_fields(self, "Shading.")
         if not isinstance(self.antialias, (bool, np.bool_)):
-            raise ValueError(f"antialias must be a bool, got {self.antialias!r}")
-        for name in ("texture_period_m", "wall_height_m", "robot_height_m"):
-            value = getattr(self, name)
-            if not _finite(value) or value <= 0.0:
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        for name in ("wall_dark", "wall_light", "floor_gray", "background_gray"):
-            value = getattr(self, name)
-            if not _finite(value) or not 0.0 <= value <= 1.0:
-                raise ValueError(f"{name} must be a gray level in [0, 1], got {value!r}")
+            raise ValueError(f"Shading.antialias must be a bool, got {self.antialias!r}")
         if self.texture == "checkers" and self.checker_rows > 1000:
             raise ValueError(
                 f"texture_period_m={self.texture_period_m!r} gives {self.checker_rows} checker"

@@ -151,11 +151,11 @@ def test_bad_scene_raises_a_value_error_naming_it(poses, discs, walls, own, mess
     "fields, message",
     [
         ({"texture": "zigzag"}, "texture must be one of"),
-        ({"rays_per_column": 0}, "rays_per_column must be in"),
+        ({"rays_per_column": 0}, r"rays_per_column must be an int in \[1, 64\], got 0"),
         ({"rays_per_column": 2.0}, "rays_per_column must be an int"),
         ({"wall_height_m": -0.1}, "wall_height_m must be a finite number > 0"),
         ({"texture_period_m": float("nan")}, "texture_period_m must be a finite number > 0"),
-        ({"floor_gray": 1.2}, r"floor_gray must be a gray level in \[0, 1\]"),
+        ({"floor_gray": 1.2}, r"floor_gray must be a number in \[0, 1\]"),
         ({"antialias": "yes"}, "antialias must be a bool"),
         ({"texture": "checkers", "texture_period_m": 1e-5}, "checker rows"),
     ],
@@ -181,11 +181,11 @@ def test_bad_keywords_raise_a_value_error_naming_them(keywords, message):
 @pytest.mark.parametrize(
     "fields, message",
     [
-        ({"width": 0}, "Camera.width must be a positive int"),
-        ({"height": 7.5}, "Camera.height must be a positive int"),
-        ({"fov_deg": 180.0}, r"Camera.fov_deg must be in \(0, 180\)"),
-        ({"mount_height_m": 0.0}, "Camera.mount_height_m must be > 0"),
-        ({"noise_std": -1.0}, "Camera.noise_std must be >= 0"),
+        ({"width": 0}, "Camera.width must be an int >= 1"),
+        ({"height": 7.5}, "Camera.height must be an int >= 1"),
+        ({"fov_deg": 180.0}, r"Camera.fov_deg must be a number in \(0, 180\)"),
+        ({"mount_height_m": 0.0}, "Camera.mount_height_m must be a finite number > 0"),
+        ({"noise_std": -1.0}, "Camera.noise_std must be a finite number >= 0"),
         ({"forward_offset_m": float("inf")}, "Camera.forward_offset_m must be a finite number"),
     ],
 )
