@@ -67,7 +67,7 @@ RUNS_LAYERS = {
     "runs.experiments": 3,
     "runs.execution": 4, "runs.envs": 4,
     "runs.fidelity": 5,
-    "runs.bench": 6,
+    "runs.bench": 6, "runs.reproduce": 6,
     "runs.cli": 7,
 }
 

@@ -69,6 +69,7 @@ def _parser() -> argparse.ArgumentParser:
     from runs.cli import fit_table as cli_fit_table
     from runs.cli import openloop
     from runs.cli import bench as cli_bench
+    from runs.cli import reproduce as cli_reproduce
     from runs.cli import trials as cli_trials
 
     cli_trials.register(sub)
@@ -76,6 +77,7 @@ def _parser() -> argparse.ArgumentParser:
     cli_fidelity.register(sub)
     cli_fit_table.register(sub)
     cli_bench.register(sub)
+    cli_reproduce.register(sub)
 
     return parser
 
