@@ -14,6 +14,8 @@ import pytest
 import arena
 import neural
 import render
+from runs.cli import checks
+from runs.errors import UserError
 from runs.experiments.trial import TrialConfig
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -119,3 +121,35 @@ def test_the_packages_copies_of_the_check_are_one_check():
     copies = [ROOT / "arena" / "_fields.py", ROOT / "render" / "_fields.py",
               ROOT / "runs" / "experiments" / "fields.py"]
     assert len({_code(path) for path in copies}) == 1
+
+
+def _one_line(call):
+    with pytest.raises(UserError) as error:
+        call()
+    assert "\n" not in str(error.value)
+    return str(error.value)
+
+
+def test_the_command_line_reads_its_ranges_from_the_config():
+    robots = dataclasses.fields(TrialConfig)[1].metadata
+    assert checks.field_range(TrialConfig, "robots") == robots["range"] == (1, 64)
+    assert _one_line(lambda: checks.listed("--robot-counts", [65], TrialConfig, "robots")) \
+        == "--robot-counts must be a list of ints in [1, 64], got [65]"
+    assert _one_line(lambda: checks.listed("--speeds", [99.0], TrialConfig, "speed_cm_s")) \
+        == "--speeds must be a list of numbers in [0, 35] (cm/s), got [99.0]"
+    assert checks.listed("--speeds", [np.float32(0.5), 10], TrialConfig, "speed_cm_s") \
+        == (0.5, 10.0)
+    for value in NEVER:
+        _one_line(lambda: checks.listed("--robot-counts", [value], TrialConfig, "robots"))
+        _one_line(lambda: checks.field("--seed", value, TrialConfig, "seed"))
+
+
+def test_a_table_may_start_at_the_last_seed():
+    from runs.cli.trials import _table_grid
+
+    last = checks.field_range(TrialConfig, "seed")[1]
+    grid = _table_grid({}, {"seeds": 1, "first_seed": last}, {})
+    assert grid["first_seed"] == last
+    message = _one_line(lambda: _table_grid({}, {"seeds": 2, "first_seed": last},
+                                            {"first_seed": "--first-seed"}))
+    assert message.startswith(f"--first-seed must be an int in [0, {last - 1}], got {last}")

@@ -1,17 +1,20 @@
 """Checks of command settings, the same whether a value came from a flag or a file.
 
 Every check raises a one-line UserError naming the setting and the value it
-got, before any work starts.
+got, before any work starts. A setting that is a config field (a trial's
+seed, a grid's robot counts and speeds) is checked against the range the
+field declares (:func:`field`, :func:`listed`), never a range written here;
+the others are the commands' own options. Every check accepts what the
+configs accept (:mod:`runs.experiments.fields`).
 """
 
 from __future__ import annotations
 
-import math
-
 from runs.errors import UserError
+from runs.experiments.fields import accepts, describe, field_meta, is_integer, is_number
 
-__all__ = ["TABLE_HINTS", "integer", "integers", "names", "number", "numbers", "positive_seconds",
-           "relabel", "runner"]
+__all__ = ["TABLE_HINTS", "field", "field_range", "integer", "integers", "listed", "names",
+           "number", "numbers", "positive_seconds", "relabel", "runner"]
 
 #: Settings of one trial that a table file may not hold: a table runs a grid.
 TABLE_HINTS = {
@@ -20,29 +23,20 @@ TABLE_HINTS = {
 }
 
 
-def _is_int(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
-
-
-def _is_number(value) -> bool:
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and math.isfinite(value))
-
-
 def integer(name: str, value, low: int, high: int) -> int:
-    if not _is_int(value) or not low <= value <= high:
+    if not is_integer(value) or not low <= value <= high:
         raise UserError(f"{name} must be an int in [{low}, {high}], got {value!r}")
     return value
 
 
 def number(name: str, value, low: float, high: float, unit: str = "") -> float:
-    if not _is_number(value) or not low <= value <= high:
+    if not is_number(value) or not low <= value <= high:
         raise UserError(f"{name} must be a number in [{low:g}, {high:g}]{unit}, got {value!r}")
     return float(value)
 
 
 def positive_seconds(name: str, value, high: float = 3600.0) -> float:
-    if not _is_number(value) or not 0 < value <= high:
+    if not is_number(value) or not 0 < value <= high:
         raise UserError(f"{name} must be a number of seconds in (0, {high:g}], got {value!r}")
     return float(value)
 
@@ -72,7 +66,7 @@ def _distinct(name: str, items) -> None:
 def integers(name: str, value, low: int, high: int) -> tuple[int, ...]:
     items = _items(name, value, f"ints in [{low}, {high}]")
     for item in items:
-        if not _is_int(item) or not low <= item <= high:
+        if not is_integer(item) or not low <= item <= high:
             raise UserError(f"{name} must be a list of ints in [{low}, {high}], got {value!r}")
     _distinct(name, items)
     return tuple(items)
@@ -81,10 +75,53 @@ def integers(name: str, value, low: int, high: int) -> tuple[int, ...]:
 def numbers(name: str, value, low: float, high: float, unit: str = "") -> tuple[float, ...]:
     items = _items(name, value, f"numbers in [{low:g}, {high:g}]{unit}")
     for item in items:
-        if not _is_number(item) or not low <= item <= high:
+        if not is_number(item) or not low <= item <= high:
             raise UserError(f"{name} must be a list of numbers in [{low:g}, {high:g}]{unit}, "
                             f"got {value!r}")
     items = [float(v) for v in items]
+    _distinct(name, items)
+    return tuple(items)
+
+
+def field_range(config, key: str) -> tuple:
+    """The (low, high) that the field ``key`` of the config class ``config`` declares."""
+    return field_meta(config, key)["range"]
+
+
+def field(name: str, value, config, key: str, high=None):
+    """``value`` of the setting ``name``, checked as the field ``key`` of the config
+    class ``config`` declares it; ``high`` lowers the field's upper bound (a table's
+    first seed leaves room for its other seeds)."""
+    meta = dict(field_meta(config, key))
+    if high is not None:
+        meta["range"] = (meta["range"][0], min(high, meta["range"][1]))
+    if not accepts(meta, value):
+        raise UserError(f"{name} must be {describe(meta)}, got {value!r}")
+    return _as_kind(meta, value)
+
+
+def _as_kind(meta, value):
+    # a grid's speeds are floats whether the file wrote 10 or 10.0: one trial key each
+    return {int: int, float: float}.get(meta["kind"], lambda v: v)(value)
+
+
+def _plural(what: str) -> str:
+    for one, many in (("an int", "ints"), ("a finite number", "finite numbers"),
+                      ("a number", "numbers")):
+        if what.startswith(one):
+            return many + what[len(one):]
+    return what
+
+
+def listed(name: str, value, config, key: str) -> tuple:
+    """A non-empty list of distinct values of the setting ``name``, each checked as
+    the field ``key`` of the config class ``config`` declares it."""
+    meta = field_meta(config, key)
+    what = _plural(describe(meta))
+    items = _items(name, value, what)
+    if not all(accepts(meta, item) for item in items):
+        raise UserError(f"{name} must be a list of {what}, got {value!r}")
+    items = [_as_kind(meta, item) for item in items]
     _distinct(name, items)
     return tuple(items)
 

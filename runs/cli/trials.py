@@ -201,21 +201,23 @@ def _table_grid(fields, options, labels) -> dict:
     """The table's grid and runner settings, every value checked before any trial
     and named as the user gave it (``labels``, from _settings)."""
     from runs.cli import checks
+    from runs.experiments.trial import TrialConfig
     from runs.fidelity.table import MODELS, ROBOTS, SPEEDS
 
     def label(key):
         return labels.get(key, key)
 
     seeds = checks.integer(label("seeds"), options.get("seeds", 1), 1, 100_000)
+    last_seed = checks.field_range(TrialConfig, "seed")[1]
     grid = {
         "seeds": seeds,
-        "first_seed": checks.integer(label("first_seed"), options.get("first_seed", 1), 0,
-                                     2**31 - 1 - seeds),
+        "first_seed": checks.field(label("first_seed"), options.get("first_seed", 1),
+                                   TrialConfig, "seed", high=last_seed - (seeds - 1)),
         "models": checks.names(label("models"), options.get("models", list(MODELS)), MODELS),
-        "robots": checks.integers(label("robot_counts"),
-                                  options.get("robot_counts", list(ROBOTS)), 1, 64),
-        "speeds": checks.numbers(label("speeds"), options.get("speeds", list(SPEEDS)), 0, 35,
-                                 " cm/s"),
+        "robots": checks.listed(label("robot_counts"),
+                                options.get("robot_counts", list(ROBOTS)), TrialConfig, "robots"),
+        "speeds": checks.listed(label("speeds"), options.get("speeds", list(SPEEDS)),
+                                TrialConfig, "speed_cm_s"),
         "workers": options.get("workers"),
         "scheduler": options.get("scheduler"),
         "minutes": fields.get("minutes", 1.0),  # TrialConfig's default
