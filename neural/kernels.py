@@ -60,14 +60,14 @@ DEPENDENCIES = ("_jit", "coefficients", "lamina", "lobula", "medulla", "state")
 
 #: The digest of DEPENDENCIES' sources (tests/test_neural_kernels.py), here so
 #: that no edit to them leaves this file, and so the cache's key, as it was.
-DEPENDENCY_DIGEST = "66cdc7f291cfaa37"
+DEPENDENCY_DIGEST = "1ff0c1e33c86cd82"
 
 _LAYER_PLANES = (F_ON, F_OFF, S_LGMD1, S_LGMD2, DSN_MAP)
 
 
 @kernel
-def vision_step(coefficients, state, scratch, frames, record, layers, potentials, spikes,
-                pattern, collision):
+def vision_step(coefficients, state, luminance, scratch, frames, record, layers, potentials,
+                spikes, pattern, collision):
     """Step every robot's vision system by one frame (all arrays C-contiguous).
 
     coefficients: a Coefficients; state: a VisionState, its arrays advanced
@@ -77,7 +77,9 @@ def vision_step(coefficients, state, scratch, frames, record, layers, potentials
     a plain tuple several times faster, and naming the fields again here
     costs nothing.
 
-    frames (n, H, W) uint8 or float32 in [0, 255]; layers (5, H, W), filled
+    frames (n, H, W) uint8 or float32 in [0, 255]; luminance: L(t-1) of the
+    frames' dtype, ``state.luminance`` or ``state.luminance_float`` (so that
+    each dtype compiles one kernel); layers (5, H, W), filled
     with the maps of LAYER_NAMES for robot ``record`` (-1: none; then layers
     may be (5, 1, 1)). Outputs a frame: potentials (n, 4) float64 and spikes
     (n, 4) int64, columns as NEURONS; pattern (n,) int64; collision (n,) bool.
@@ -90,12 +92,14 @@ def vision_step(coefficients, state, scratch, frames, record, layers, potentials
     stride = row_stride(w)
     # numba does not check bounds: arrays that do not fit would be read past their ends
     n_i, n_t = coefficients.persistence_weights.shape[0], coefficients.window_frames
-    fits_state = (state.luminance.shape == (n, h, w)
+    fits_state = (luminance.shape == (n, h, w) and state.luminance.shape == (n, h, w)
+                  and state.luminance_float.shape == (n, h, w)
                   and state.persistence.shape == (n, n_i, h, w)
                   and state.adaptation.shape == (n, 3, h, stride)
                   and state.delayed.shape == (n, 2, h, stride) and state.primed.shape[0] == n
                   and state.spike_history.shape == (n, n_t, 4)
-                  and state.history_position.shape[0] == 1 and state.turning.shape[0] == n)
+                  and state.history_position.shape[0] == 1 and state.turning.shape[0] == n
+                  and state.persistence_slot.shape[0] == 1)
     fits_scratch = (planes.shape == (N_PLANES, h, stride) and lateral.shape == (2, h + 2, stride)
                     and padded.shape == (N_PADDED, h + 2 * FAST_RI, w + 2 * FAST_RI)
                     and terms.shape == (DSN_CHAINS, stride))
@@ -106,6 +110,7 @@ def vision_step(coefficients, state, scratch, frames, record, layers, potentials
         raise ValueError("vision_step: the shapes of its arguments disagree")
     n_px = float(h * w)
     position = state.history_position[0]
+    slot = state.persistence_slot[0]
     counts = np.zeros(4, dtype=np.int64)
     inhibitory_weight = np.float32(coefficients.inhibitory_weight)
     rise_gain, decay_gain = np.float32(coefficients.rise_gain), np.float32(coefficients.decay_gain)
@@ -131,13 +136,13 @@ def vision_step(coefficients, state, scratch, frames, record, layers, potentials
         if fast:
             # separable, so the vertical half of Eq. 2 may go first: it is then
             # one flat loop, and the horizontal half feeds Eq. 3-6 in registers
-            retina(frames[r], state.luminance[r], state.persistence[r], weights, state.primed[r],
+            retina(frames[r], luminance[r], state.persistence[r], slot, weights, state.primed[r],
                    padded[PADDED_P], FAST_RI, FAST_RI)
             vertical_fast(padded, w_e, w_i)
             lamina_fast(planes, padded, w_e, w_i, inhibitory_weight, adaptation, rise_gain,
                         decay_gain)
         else:
-            retina(frames[r], state.luminance[r], state.persistence[r], weights, state.primed[r],
+            retina(frames[r], luminance[r], state.persistence[r], slot, weights, state.primed[r],
                    planes[RETINA_P], 0, 0)
             horizontal_pass(planes[RETINA_P], excitatory, inhibitory, pad_e, pad_i, planes[ROWS_E],
                             planes[ROWS_I])
@@ -181,3 +186,4 @@ def vision_step(coefficients, state, scratch, frames, record, layers, potentials
         turning = state.turning[r] + gain * (target - state.turning[r])  # Eq. 12: TR'
         state.turning[r] = turning if abs(turning) >= FLUSH else 0.0
     state.history_position[0] = (position + 1) % n_t
+    state.persistence_slot[0] = (slot + 1) % max(n_i, 1)

@@ -67,45 +67,52 @@ def _row_conv(padded_row, out, y, taps):
 
 
 @kernel
-def retina(frame, luminance, persistence, weights, primed, out, top, left):
-    """Eq. 1 into out[top + y, left + x]; ``persistence`` holds P(t-1) ..
-    P(t-N_i), ``weights`` a_1 .. a_{N_i}. A robot's first frame gives P = 0."""
+def retina(frame, luminance, persistence, slot, weights, primed, out, top, left):
+    """Eq. 1 into out[top + y, left + x]; ``luminance`` holds L(t-1), of the
+    frame's dtype (uint8 or float32: L(t) - L(t-1) is exact in float32 for
+    either), ``weights`` a_1 .. a_{N_i}. ``persistence`` is a ring of N_i
+    planes: P(t-i) is in plane (slot - i) mod N_i, and P(t) takes the plane
+    of P(t-N_i), ``slot``, so that only one plane is written. A robot's
+    first frame gives P = 0."""
     h, w = frame.shape
     n_i = persistence.shape[0]
     top, left = max(top, 0), max(left, 0)
+    slot = slot % max(n_i, 1)
+    if n_i == 2:
+        # the default N_i: every term in one pass, so each state row streams
+        # through the cache once
+        a1, a2 = weights[0], weights[1]
+        last, oldest = persistence[1 - slot], persistence[slot]  # P(t-1), P(t-2)
+        for y in range(h):
+            if not primed:
+                for x in range(w):
+                    luminance[y, x] = frame[y, x]
+            for x in range(w):
+                now = np.float32(frame[y, x])
+                before = np.float32(luminance[y, x])
+                p = flush(now - before + a1 * last[y, x] + a2 * oldest[y, x])  # Eq. 1
+                out[top + y, left + x] = p
+                luminance[y, x] = frame[y, x]
+                oldest[y, x] = p
+        return
     for y in range(h):
         if not primed:
             for x in range(w):
                 luminance[y, x] = frame[y, x]
-        if n_i == 2:
-            # the default N_i: every term in one pass, so each state row
-            # streams through the cache once
-            a1, a2 = weights[0], weights[1]
-            for x in range(w):
-                now = np.float32(frame[y, x])
-                p1 = persistence[0, y, x]
-                p = flush(now - luminance[y, x] + a1 * p1 + a2 * persistence[1, y, x])  # Eq. 1
-                out[top + y, left + x] = p
-                luminance[y, x] = now
-                persistence[1, y, x] = p1
-                persistence[0, y, x] = p
-            continue
         for x in range(w):
-            now = np.float32(frame[y, x])
-            out[top + y, left + x] = now - luminance[y, x]  # Eq. 1: L(t) - L(t-1)
-            luminance[y, x] = now
+            out[top + y, left + x] = (np.float32(frame[y, x])
+                                      - np.float32(luminance[y, x]))  # Eq. 1: L(t) - L(t-1)
+            luminance[y, x] = frame[y, x]
         for i in range(n_i):
             a_i = weights[i]
+            k = (slot - 1 - i) % n_i
             for x in range(w):
-                out[top + y, left + x] += a_i * persistence[i, y, x]  # Eq. 1: + a_i P(t-i)
+                out[top + y, left + x] += a_i * persistence[k, y, x]  # Eq. 1: + a_i P(t-1-i)
         for x in range(w):
             out[top + y, left + x] = flush(out[top + y, left + x])
-        for i in range(n_i - 1, 0, -1):
-            for x in range(w):
-                persistence[i, y, x] = persistence[i - 1, y, x]
         if n_i > 0:
             for x in range(w):
-                persistence[0, y, x] = out[top + y, left + x]
+                persistence[slot, y, x] = out[top + y, left + x]
 
 
 @kernel

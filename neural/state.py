@@ -97,16 +97,24 @@ class Scratch(NamedTuple):
 
 
 class VisionState(NamedTuple):
-    """Everything that carries over between frames, batched over robots."""
+    """Everything that carries over between frames, batched over robots.
 
-    luminance: np.ndarray  # (n, H, W) float32, L(t-1) (Eq. 1)
-    persistence: np.ndarray  # (n, N_i, H, W) float32, P(t-1) .. P(t-N_i) (Eq. 1)
+    L(t-1) of uint8 frames is kept as uint8 (a quarter of the bytes to move);
+    once the state takes a float frame it keeps L(t-1) as float32 in
+    ``luminance_float`` until every robot is reset (``takes_float``).
+    """
+
+    luminance: np.ndarray  # (n, H, W) uint8, L(t-1) (Eq. 1) of uint8 frames
+    luminance_float: np.ndarray  # (n, H, W) float32, L(t-1) once takes_float
+    takes_float: np.ndarray  # (1,) bool, L(t-1) is in luminance_float
+    persistence: np.ndarray  # (n, N_i, H, W) float32, P(t-1) .. P(t-N_i) (Eq. 1), a ring
     # the next two: rows of S = row_stride(W) floats, the image in the first W
     adaptation: np.ndarray  # (n, 3, H, S) float32, B(t-1) (Eq. 3), D_on, D_off (Eq. 5)
     delayed: np.ndarray  # (n, 2, H, S) float32, D'_on, D'_off (Eq. 7)
     primed: np.ndarray  # (n,) bool, a frame has been seen
     spike_history: np.ndarray  # (n, N_t, 4) int64, spikes of the last N_t frames (Eq. 11)
     history_position: np.ndarray  # (1,) int64, the present frame's row in spike_history
+    persistence_slot: np.ndarray  # (1,) int64, P(t)'s plane in persistence (lamina.retina)
     turning: np.ndarray  # (n,) float64, TR' (Eq. 12)
 
     @classmethod
@@ -114,13 +122,16 @@ class VisionState(NamedTuple):
         """The state of ``n`` robots that have seen nothing yet."""
         f32 = np.float32
         return cls(
-            luminance=np.zeros((n, height, width), f32),
+            luminance=np.zeros((n, height, width), np.uint8),
+            luminance_float=np.zeros((n, height, width), f32),
+            takes_float=np.zeros(1, np.bool_),
             persistence=np.zeros((n, params.retina.persistence_frames, height, width), f32),
             adaptation=np.zeros((n, 3, height, row_stride(width)), f32),
             delayed=np.zeros((n, 2, height, row_stride(width)), f32),
             primed=np.zeros(n, np.bool_),
             spike_history=np.zeros((n, params.recognition.window_frames, 4), np.int64),
             history_position=np.zeros(1, np.int64),
+            persistence_slot=np.zeros(1, np.int64),
             turning=np.zeros(n, np.float64),
         )
 
@@ -130,7 +141,7 @@ class VisionState(NamedTuple):
 
     def clear(self, robots=slice(None)) -> None:
         """Forget the past of the robots indexed by ``robots`` (the ring position
-        is shared: see ``VisionSystem.reset``)."""
-        for array in (self.luminance, self.persistence, self.adaptation, self.delayed,
-                      self.primed, self.spike_history, self.turning):
+        and ``takes_float`` are shared: see ``VisionSystem.reset``)."""
+        for array in (self.luminance, self.luminance_float, self.persistence, self.adaptation,
+                      self.delayed, self.primed, self.spike_history, self.turning):
             array[robots] = 0

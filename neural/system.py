@@ -135,12 +135,30 @@ _OUTPUTS_MISFIT = ("the outputs must fit {n} robots: potentials and spikes ({n},
                    "collision ({n},)")
 
 
+def _luminance(state, frames):
+    """-> the frames as the kernel takes them, and the L(t-1) they go with.
+
+    A float frame moves L(t-1) to ``luminance_float`` (exactly: it holds
+    gray levels 0-255), where it stays until every robot is reset, as it may
+    then hold levels between the integers: later uint8 frames go in as
+    float32 (exactly too)."""
+    if frames.dtype == np.uint8:
+        if state.takes_float[0]:
+            return frames.astype(np.float32), state.luminance_float
+        return frames, state.luminance
+    if not state.takes_float[0]:
+        np.copyto(state.luminance_float, state.luminance)
+        state.takes_float[0] = True
+    return frames, state.luminance_float
+
+
 def _run_kernel(params, state, frames, record, layers, outputs, misfit):
     """kernels.vision_step on plain tuples (see there); ``misfit``: the one-line
     error for arguments whose shapes disagree, ``{n}`` the robots."""
     n, height, width = state.luminance.shape
+    frames, luminance = _luminance(state, frames)
     try:
-        kernels.vision_step(_kernel_coefficients(params), state[:],
+        kernels.vision_step(_kernel_coefficients(params), state[:], luminance,
                             _kernel_scratch(height, width), frames, record, layers, *outputs)
     except ValueError:
         raise ValueError(misfit.format(n=n)) from None
@@ -183,6 +201,8 @@ class VisionSystem:
         self.state.clear(slice(None) if robots is None else robots)
         if robots is None:
             self.state.history_position[0] = 0
+            self.state.persistence_slot[0] = 0
+            self.state.takes_float[0] = False
 
     def step(self, frames, record: int | None = None) -> VisionOutput:
         """Advance one frame. ``record``: a robot index whose layer maps to return."""

@@ -148,6 +148,7 @@ def test_the_padding_the_flat_loops_rely_on_stays_zero():
      "retina.persistence_frames": 3, "medulla.correlator_count": 2},
     {"lamina.excitatory_size_px": 3, "lamina.inhibitory_size_px": 5,
      "retina.persistence_frames": 1, "medulla.correlator_count": 4},
+    {"retina.persistence_frames": 0},
 ])
 def test_kernels_match_reference_off_the_default_sizes(overrides):
     rng = np.random.default_rng(5)
@@ -199,10 +200,10 @@ def test_pure_step_is_the_system_step_and_advances_the_state_in_place():
     state = neural.VisionState.zeros(params, 2, 72, 99)
     for t in range(12):
         frames = np.stack([clip[t], clip[-1 - t]])
-        before = state.luminance.copy()
+        before = state.luminance_float.copy()  # L(t-1) of float frames
         returned, out = neural.step(params, state, frames, record=1)
         assert returned is state
-        assert not np.array_equal(state.luminance, before)  # moved on, in place
+        assert not np.array_equal(state.luminance_float, before)  # moved on, in place
         expected = vision.step(frames, record=1)
         for name in ("potentials", "spikes", "pattern", "collision", "turning"):
             np.testing.assert_array_equal(getattr(out, name), getattr(expected, name))
