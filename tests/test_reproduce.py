@@ -6,6 +6,7 @@ import html.parser
 import io
 import json
 import pathlib
+import re
 
 import pytest
 
@@ -28,15 +29,6 @@ SECTIONS = ("summary", "provenance", "fig5", "fig6", "claims", "table2", "depart
             "explain", "sensitivity", "confirm")
 
 
-def _fake_claims(values, repeats=3):
-    """The 28 checks' shape without the bank (which takes a minute a profile to render):
-    the report, not the checks, is under test here (tests/test_fit_table.py runs them)."""
-    from runs.fidelity.bank import BankSpec
-    from runs.fidelity.claims import claim_names
-
-    return {n: [k % 3 != 0, 0.1 * (k - 10)] for k, n in enumerate(claim_names(BankSpec()))}
-
-
 def _fixed_provenance():
     # other people commit to this tree while the tests run: the commit is not under test
     return {"synvis": "0.1.0", "git": {"commit": "0" * 40, "dirty": False}, "python": "3.11",
@@ -47,7 +39,6 @@ def _fixed_provenance():
 def runs(tmp_path_factory):
     """Two identical tiny reproductions, in folders of their own."""
     patch = pytest.MonkeyPatch()
-    patch.setattr("runs.fidelity.fit_table_confirm.claims_of", _fake_claims)
     patch.setattr("runs.reproduce.document.provenance", _fixed_provenance)
     try:
         folders = []
@@ -220,3 +211,30 @@ def test_bad_input_is_one_line_and_creates_nothing(tmp_path, capsys, argv, needl
     assert needle.replace("{tmp}", str(tmp_path)) in err[0]
     assert sorted(tmp_path.rglob("*")) == before
     assert not pathlib.Path(UNWRITABLE).exists()
+
+
+def test_confirmation_points_run_from_the_study_which_is_only_read(tmp_path, monkeypatch):
+    import dataclasses
+
+    from runs.fidelity import fit_table_space as space
+    from runs.fidelity.profile import profile_path
+    from runs.reproduce import document, parts_trials, report_md
+
+    study = tmp_path / "study"
+    (study / "profiles").mkdir(parents=True)
+    (study / "profiles" / "knee_strict.toml").write_text(profile_path("literal").read_text())
+    (study / "chosen.json").write_text(json.dumps({"points": [
+        {"point": "knee_strict", "number": 3, "values": space.literal_values()}]}))
+    before = sorted(study.rglob("*"))
+    budget = dataclasses.replace(TINY, confirm_minutes=0.05, confirm_seeds=1)
+    ctx = Context(out=tmp_path / "out", budget=budget, workers=1, study=str(study))
+    result = json.loads(json.dumps(parts_trials.confirm_part(ctx)))
+    assert sorted(study.rglob("*")) == before
+    point = result["points"]["knee_strict"]
+    assert set(point["pooled"]["strict"]) == {f"{m}@{r}" for m in ("lgmd2", "lgmd1+lgmd2",
+                                                                    "lgmds+dsns") for r in (4, 7)}
+    assert len(list((tmp_path / "out" / "trials").glob("*.json"))) == 12  # a full Table II
+    blocks = document.build(ctx, {"confirm": result}, {}, [])
+    text = report_md.render(blocks)
+    assert "**knee_strict** (candidate #3: knee_strict)" in text
+    assert re.search(r"open-loop: \d+ of 28 checks met", text)

@@ -65,9 +65,8 @@ def _cmd_reproduce(args) -> int:
         points = len(load_points(study))
     print(f"{budget.line()}")
     print(f"estimate: about {_minutes(estimate_seconds(budget, workers, points))} on "
-          f"{workers} {'core' if workers == 1 else 'cores'} like the project's (2 shared "
-          f"cores; idle ones are faster){', less the parts kept' if args.resume else ''}",
-          flush=True)
+          f"{workers} idle {'core' if workers == 1 else 'cores'} (shared ones take longer)"
+          f"{', less the parts kept' if args.resume else ''}", flush=True)
     announce_compile()
     t0 = time.perf_counter()
     files = reproduce(ctx)
@@ -82,8 +81,8 @@ def register(sub) -> None:
                                            "(report.md, report.html)")
     rep.add_argument("--out", required=True, help="output folder")
     rep.add_argument("--budget", default="quick",
-                     help="quick (default: short trials, fewer seeds, about 10 minutes on 2 "
-                          "cores) or paper (the README's full budgets)")
+                     help="quick (default: short trials, one seed, a few minutes on 2 cores) "
+                          "or paper (the README's full budgets)")
     rep.add_argument("--workers", type=int, help="local worker processes (default: every core)")
     rep.add_argument("--scheduler", help="a Dask scheduler address (tcp://host:port)")
     rep.add_argument("--resume", action="store_true",

@@ -53,60 +53,69 @@ class Budget:
 
     def line(self) -> str:
         """The one line every table of this budget carries."""
+        return f"{self.name} budget: {self.lengths()}"
+
+    def lengths(self) -> str:
         seeds = self.seeds
         shown = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}-{seeds[-1]}"
-        text = (f"{self.name} budget: Table II {self.table_minutes:g}-minute trials, {shown}, "
-                f"{' and '.join(str(r) for r in self.table_robots)} robots at "
-                f"{' and '.join(f'{v:g}' for v in self.table_speeds)} cm/s; open-loop "
-                f"{self.openloop_repeats} repeats, angular {self.angular_repeats}, "
-                f"claims bank {self.claims_repeats}; explanation "
-                f"{self.explain_minutes:g} minutes")
-        if self.name != PAPER.name:
-            text += (f" (the paper budget: {PAPER.table_minutes:g} minutes, seeds "
-                     f"{PAPER.seeds[0]}-{PAPER.seeds[-1]}, 6 and 10 cm/s, 10 / 10 / 3 repeats)")
-        return text
+        parts = [f"{self.table_minutes:g}-minute Table II trials on {shown} "
+                 f"({' and '.join(str(r) for r in self.table_robots)} robots at "
+                 f"{' and '.join(f'{v:g}' for v in self.table_speeds)} cm/s)",
+                 f"{self.openloop_repeats} / {self.angular_repeats} / {self.claims_repeats} "
+                 f"repeats a course in the open-loop grid / the angular sweep / the claims' bank",
+                 f"a {self.explain_minutes:g}-minute explanation trial"]
+        if not self.sensitivity_trajectories:
+            parts.append("no sensitivity screening")
+        if not self.confirm_minutes:
+            parts.append("no confirmation points")
+        return ", ".join(parts)
 
 
 PAPER = Budget("paper")
-QUICK = Budget("quick", openloop_repeats=3, angular_repeats=3, claims_repeats=1,
-               table_minutes=2.0, table_seeds=1, table_speeds=(10.0,), explain_minutes=1.0,
+QUICK = Budget("quick", openloop_repeats=3, angular_repeats=3, claims_repeats=3,
+               table_minutes=2.0, table_seeds=1, explain_minutes=1.0,
                sensitivity_trajectories=None, confirm_minutes=None)
 BUDGETS = {b.name: b for b in (QUICK, PAPER)}
 
-# What the estimate assumes, measured on the project's 2 shared cores (load 3): CPU
-# seconds a robot-minute of closed-loop trial (lockstep batches), a course-repeat of
-# the open-loop grid or sweep, a profile's calibration bank at one repeat, a replayed
-# onset of the explanation.
-_CPU_S_ROBOT_MINUTE = 0.30
-_CPU_S_COURSE_REPEAT = 0.15
-_CPU_S_BANK_REPEAT = 25.0
-_CPU_S_ONSET = 0.5
-_ONSETS_A_ROBOT_MINUTE = 25.0
+# What the estimate assumes, on idle cores like the project's (AMD EPYC): worker-seconds
+# a robot-minute of closed-loop trial (the bench's 60-minute Table II, 3,960 robot-minutes
+# in 168 s on 2 workers, gives 0.085; the README's screening, 15,360 in 1,225 s, 0.16),
+# the start of a pool and its kernels, a course-repeat of the grid or the sweep
+# (openloop --all --repeats 10: 160 in 5 s), a profile's bank at one repeat, a replayed
+# avoidance onset and the onsets a robot-minute (the README's seed 21: 974 in 40), a figure.
+_S_ROBOT_MINUTE = 0.12
+_S_POOL = 10.0
+_S_COURSE_REPEAT = 0.03
+_S_BANK_REPEAT = 1.0
+_S_ONSET = 0.1
+_ONSETS_A_ROBOT_MINUTE = 24.0
+_S_FIGURE = 2.0
 _SENSITIVITY_POINTS = 384  # 8 trajectories of the three models' designs
-_MODELS = 3
+_TABLE_SPEEDS = 2  # a confirmation point's table: the paper's 6 and 10 cm/s
 
 
-def _trial_robot_minutes(budget: Budget, models: int) -> float:
-    return (models * budget.table_seeds * len(budget.table_speeds)
-            * sum(budget.table_robots) * budget.table_minutes)
+def _robot_minutes(budget: Budget, models: int, speeds: int, seeds: int, minutes: float):
+    return models * speeds * seeds * sum(budget.table_robots) * minutes
 
 
 def estimate_seconds(budget: Budget, workers: int, confirm_points: int = 0) -> float:
-    """Wall seconds the budget takes on ``workers`` cores like the project's."""
-    parallel = 2 * _trial_robot_minutes(budget, _MODELS) + _trial_robot_minutes(budget, 1)
-    parallel += confirm_points * _trial_robot_minutes(
-        dataclasses.replace(budget, table_minutes=budget.confirm_minutes or 0.0,
-                            table_seeds=budget.confirm_seeds, table_speeds=(6.0, 10.0)),
-        _MODELS)
+    """Wall seconds the budget takes on ``workers`` idle cores (shared ones take longer)."""
+    table = _robot_minutes(budget, 3, len(budget.table_speeds), budget.table_seeds,
+                           budget.table_minutes)
+    trials = 2 * table + table / 3  # both profiles, and the departure's own model
+    pools = 3
     if budget.sensitivity_trajectories:
-        parallel += (_SENSITIVITY_POINTS * budget.sensitivity_trajectories / 8
-                     * 4 * budget.sensitivity_minutes)
-    parallel *= _CPU_S_ROBOT_MINUTE
-    courses = 2 * (4 * len(budget.openloop_speeds) * budget.openloop_repeats)
-    serial = courses * _CPU_S_COURSE_REPEAT
-    serial += 2 * len(budget.angles_deg) * budget.angular_repeats * _CPU_S_COURSE_REPEAT
-    serial += (2 + confirm_points) * budget.claims_repeats * _CPU_S_BANK_REPEAT
-    explain_robot_minutes = 4 * budget.explain_minutes
-    serial += explain_robot_minutes * (_CPU_S_ROBOT_MINUTE
-                                       + _ONSETS_A_ROBOT_MINUTE * _CPU_S_ONSET)
-    return parallel / max(1, workers) + serial
+        trials += (_SENSITIVITY_POINTS * budget.sensitivity_trajectories / 8 * 4
+                   * budget.sensitivity_minutes)
+        pools += 1
+    if budget.confirm_minutes:
+        trials += confirm_points * _robot_minutes(budget, 3, _TABLE_SPEEDS, budget.confirm_seeds,
+                                                  budget.confirm_minutes)
+        pools += confirm_points
+    seconds = trials * _S_ROBOT_MINUTE / max(1, workers) + pools * _S_POOL
+    courses = 2 * (4 * len(budget.openloop_speeds) * budget.openloop_repeats
+                   + len(budget.angles_deg) * budget.angular_repeats)
+    seconds += courses * _S_COURSE_REPEAT + _S_POOL + 12 * _S_FIGURE
+    seconds += (2 + confirm_points) * budget.claims_repeats * _S_BANK_REPEAT
+    robot_minutes = 4 * budget.explain_minutes
+    return seconds + robot_minutes * (_S_ROBOT_MINUTE + _ONSETS_A_ROBOT_MINUTE * _S_ONSET)

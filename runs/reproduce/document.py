@@ -13,6 +13,7 @@ import json
 from runs.fidelity.table import RULES
 from runs.provenance import provenance
 from runs.reproduce import verdicts as v
+from runs.reproduce.budgets import PAPER
 from runs.reproduce.document_sections import closed_loop_sections, openloop_sections
 
 __all__ = ["build", "figures_of", "png_bytes"]
@@ -121,7 +122,8 @@ def _provenance(ctx, walls) -> list[dict]:
              "packages: " + ", ".join(f"{k} {x}" for k, x in prov["packages"].items()),
              f"kernels: `{json.dumps(prov['kernels'], sort_keys=True)}`",
              *_profiles(), _seeds(ctx),
-             "budget: " + ", ".join(f"`{k} = {json.dumps(x)}`"
+             f"the paper budget: {PAPER.lengths()}",
+             "this budget: " + ", ".join(f"`{k} = {json.dumps(x)}`"
                                     for k, x in ctx.budget.as_dict().items())]
     wall = {"kind": "wall", "header": ["part", "wall time (s)", ""],
             "rows": [[title, f"{seconds:.1f}", "kept from an earlier run" if kept else ""]

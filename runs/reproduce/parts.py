@@ -12,7 +12,7 @@ import base64
 import contextlib
 import pathlib
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import neural
 from runs.execution.progress import bar
@@ -38,7 +38,6 @@ class Context:
     scheduler: str | None = None
     resume: bool = False
     study: str | None = None
-    points: tuple = field(default=())
 
     @property
     def runner(self) -> dict:

@@ -184,7 +184,7 @@ def confirm_part(ctx: Context) -> dict:
 
     b = ctx.budget
     points = {}
-    for point in load_points(ctx.study, list(ctx.points) or None):
+    for point in load_points(ctx.study):
         summaries = run_trials(point_configs(point, b.confirm_minutes, b.confirm_seeds),
                                ctx.out, resume=ctx.resume, **ctx.runner)
         points[point["point"]] = {

@@ -60,8 +60,7 @@ def part_plan(ctx: Context) -> dict[str, str | None]:
 def _key(ctx: Context, name: str) -> dict:
     """What a part's result depends on: a kept part of another key is run again."""
     study = str(pathlib.Path(ctx.study).resolve()) if ctx.study and name == "confirm" else None
-    return {"part": name, "budget": ctx.budget.as_dict(), "study": study,
-            "points": list(ctx.points) if name == "confirm" else []}
+    return {"part": name, "budget": ctx.budget.as_dict(), "study": study}
 
 
 def _say(text: str) -> None:
