@@ -16,12 +16,14 @@ import neural
 import render
 from runs.cli import checks
 from runs.errors import UserError
+from runs.experiments.stage import Scene
 from runs.experiments.trial import TrialConfig
+from runs.fidelity.bank import BankSpec
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 CONFIGS = {  # class -> the prefix its errors name a field with
-    TrialConfig: "",
+    TrialConfig: "", Scene: "", BankSpec: "",
     arena.ArenaConfig: "ArenaConfig.", arena.BehaviourParams: "BehaviourParams.",
     arena.EventRules: "EventRules.",
     render.Camera: "Camera.", render.Shading: "Shading.",
@@ -30,7 +32,9 @@ CONFIGS = {  # class -> the prefix its errors name a field with
     neural.RecognitionParams: "recognition.", neural.VisionParams: "",
 }
 #: Fields that are not scalars of a declared range (a bool, a table of overrides, a layer).
-UNDECLARED = {(TrialConfig, "vision"), (render.Shading, "antialias")}
+UNDECLARED = {(TrialConfig, "vision"), (render.Shading, "antialias"),
+              *((BankSpec, spec.name) for spec in dataclasses.fields(BankSpec)
+                if spec.name != "repeats")}  # the courses' lists, and the bank's seed
 
 #: Rejected by every int and number field of every package.
 NEVER = [True, False, np.bool_(True), float("nan"), float("inf"), -float("inf"),
@@ -116,6 +120,18 @@ def _code(path):
     return text[text.index("from __future__"):]
 
 
+def test_the_open_loop_stage_takes_what_a_trial_takes():
+    for name in ("fps", "camera_noise", "texture_period_m", "wall_dark", "robot_gray"):
+        meta = {f.name: f for f in dataclasses.fields(Scene)}[name].metadata
+        assert meta == {f.name: f for f in dataclasses.fields(TrialConfig)}[name].metadata
+    with pytest.raises(ValueError, match=r"^wall_dark must be a number in \[0, 1\], got 2"):
+        Scene(wall_dark=2)  # the trial's range, which the stage did not check
+    from runs.experiments import openloop
+
+    assert openloop.check_seed(np.int64(5)) == 5 and type(openloop.check_seed(np.int64(5))) is int
+    assert BankSpec(repeats=np.int64(2)).repeats == 2
+
+
 def test_the_packages_copies_of_the_check_are_one_check():
     # neural, render and arena do not import each other, nor runs: each keeps a copy
     copies = [ROOT / "arena" / "_fields.py", ROOT / "render" / "_fields.py",
@@ -153,3 +169,13 @@ def test_a_table_may_start_at_the_last_seed():
     message = _one_line(lambda: _table_grid({}, {"seeds": 2, "first_seed": last},
                                             {"first_seed": "--first-seed"}))
     assert message.startswith(f"--first-seed must be an int in [0, {last - 1}], got {last}")
+
+
+def test_the_stop_gap_takes_what_the_stage_takes():
+    from runs.cli.openloop import _check_stop_gap
+
+    top = 100 * min(Scene().far_gap_m, Scene().angular_gap_m)
+    Scene(near_gap_m=0.42)
+    _check_stop_gap(42.0)  # the stage takes it: so does the flag
+    with pytest.raises(ValueError, match=rf"^--stop-gap must be in \[0, {top:g}\) cm, got 45"):
+        _check_stop_gap(45.0)

@@ -26,7 +26,7 @@ TABLE_HINTS = {
 def integer(name: str, value, low: int, high: int) -> int:
     if not is_integer(value) or not low <= value <= high:
         raise UserError(f"{name} must be an int in [{low}, {high}], got {value!r}")
-    return value
+    return int(value)
 
 
 def number(name: str, value, low: float, high: float, unit: str = "") -> float:
@@ -68,6 +68,7 @@ def integers(name: str, value, low: int, high: int) -> tuple[int, ...]:
     for item in items:
         if not is_integer(item) or not low <= item <= high:
             raise UserError(f"{name} must be a list of ints in [{low}, {high}], got {value!r}")
+    items = [int(v) for v in items]
     _distinct(name, items)
     return tuple(items)
 

@@ -50,8 +50,7 @@ def _checked_args(args) -> Scene:
         check_repeats(args.repeats)
         check_seed(args.seed)
         vision_params(args.model, Scene().fps, _profile_vision(args))
-        if not is_finite_number(args.stop_gap) or not 0 <= args.stop_gap < 40:
-            raise ValueError(f"--stop-gap must be in [0, 40) cm, got {args.stop_gap!r}")
+        _check_stop_gap(args.stop_gap)
         if args.rerun:
             from runs.recording.observers import check_every
 
@@ -64,6 +63,18 @@ def _checked_args(args) -> Scene:
         writable_file(args.rerun, "--rerun", (".rrd",))
     writable_dir(args.out)
     return Scene(near_gap_m=args.stop_gap / 100.0)
+
+
+def _check_stop_gap(gap_cm) -> None:
+    """--stop-gap, in cm, within the range the stage takes for its near gap: from the
+    field's own low bound to below the gaps where the courses start."""
+    from runs.experiments.fields import field_meta
+
+    stage = Scene()
+    low = 100 * field_meta(Scene, "near_gap_m")["range"][0]
+    high = 100 * min(stage.far_gap_m, stage.angular_gap_m)
+    if not is_finite_number(gap_cm) or not low <= gap_cm < high:
+        raise ValueError(f"--stop-gap must be in [{low:g}, {high:g}) cm, got {gap_cm!r}")
 
 
 def _profile_vision(args) -> dict:

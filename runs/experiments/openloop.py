@@ -22,9 +22,11 @@ import numpy as np
 
 import neural
 from runs.experiments.bars import BarFactory, bar_or_silent
+from runs.experiments.fields import check_value, field_meta, is_integer
 from runs.experiments.pipeline import Sight
 from runs.experiments.stage import (Course, Scene, is_finite_number, sample_path,
                                     straight_paths, unit_jitter)
+from runs.experiments.trial_config import TrialConfig
 
 __all__ = [
     "grid_batch",
@@ -70,16 +72,14 @@ def check_speed(speed_cm_s) -> float:
 
 
 def check_repeats(repeats) -> int:
-    if isinstance(repeats, bool) or not isinstance(repeats, (int, np.integer)) \
-            or not 1 <= repeats <= MAX_REPEATS:
+    if not is_integer(repeats) or not 1 <= repeats <= MAX_REPEATS:
         raise ValueError(f"repeats must be an int in [1, {MAX_REPEATS}], got {repeats!r}")
     return int(repeats)
 
 
 def check_seed(seed) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**31:
-        raise ValueError(f"seed must be an int in [0, 2**31), got {seed!r}")
-    return int(seed)
+    # one range for every seed: a trial's
+    return check_value(field_meta(TrialConfig, "seed"), seed, "seed")
 
 
 def check_pattern(pattern) -> str:

@@ -3,6 +3,7 @@ results (:class:`Course`), and the scripted paths of the stimulus robot."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -11,64 +12,66 @@ import numpy as np
 import arena
 import neural
 import render
+from runs.experiments.fields import check_fields, number
+from runs.experiments.fields import is_number as is_finite_number
 from runs.experiments.pipeline import Eye
 from runs.experiments.trial import TrialConfig
 
 __all__ = ["Course", "Scene", "is_finite_number", "sample_path", "straight_paths", "unit_jitter"]
 
 
-def is_finite_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+def _positive(default):
+    return number(default, 0, low_open=True)
+
+
+def _as_in_trials(name):
+    """The TrialConfig field ``name`` (its default and its range): the stage looks
+    like the closed-loop arena and takes what a trial takes."""
+    spec = {f.name: f for f in dataclasses.fields(TrialConfig)}[name]
+    return dataclasses.field(default=spec.default, metadata=spec.metadata)
 
 
 @dataclass(frozen=True)
 class Scene:
     """Geometry and look of the open-loop stage. A *gap* is shell to shell."""
 
-    observer_x_m: float = 0.06
+    observer_x_m: float = number(0.06)
     """Observer centre, near the arena's left end and facing +x, so that about
     60 cm of the long axis lie in front of it."""
-    observer_y_m: float = 0.275
-    arena_width_m: float = 0.70
-    arena_height_m: float = 0.55
-    robot_radius_m: float = 0.02
-    far_gap_m: float = 0.50
+    observer_y_m: float = number(0.275)
+    arena_width_m: float = _positive(0.70)
+    arena_height_m: float = _positive(0.55)
+    robot_radius_m: float = _positive(0.02)
+    far_gap_m: float = _positive(0.50)
     """Looming starts, recession ends, this far ahead."""
-    near_gap_m: float = 0.04
+    near_gap_m: float = number(0.04, 0)
     """Looming and angular approaches stop, recession starts, at this gap: one
     body length, as a stimulus robot driven on a course stops short of the
     observer. Closer than ~3 cm the disc fills the view and even a 3 cm/s
     approach fires the LGMDs (30 spikes at a 1 cm gap), which the paper's
     very slow looming does not."""
-    crossing_m: float = 0.175
+    crossing_m: float = _positive(0.175)
     """Distance from the observer's centre to the path of a translation."""
-    crossing_margin_m: float = 0.01
+    crossing_margin_m: float = number(0.01, 0)
     """A translation starts and ends with its shell this far outside the field of view."""
-    angular_gap_m: float = 0.45
+    angular_gap_m: float = _positive(0.45)
     """Angular approaches start at this gap."""
-    start_jitter_m: float = 0.01
+    start_jitter_m: float = number(0.01, 0)
     """Uniform +- jitter of each repeat's start (of its far end, for recession)."""
-    crossing_jitter_m: float = 0.02
+    crossing_jitter_m: float = number(0.02, 0)
     """Uniform +- jitter of each repeat's crossing distance."""
-    # the look of the closed-loop arena (runs.experiments.trial.TrialConfig's defaults)
-    fps: float = TrialConfig.fps
-    camera_noise: float = TrialConfig.camera_noise
+    # the look of the closed-loop arena: TrialConfig's defaults and ranges
+    fps: float = _as_in_trials("fps")
+    camera_noise: float = _as_in_trials("camera_noise")
     """Sensor noise, gray levels (standard deviation)."""
-    texture: str = TrialConfig.texture
-    texture_period_m: float = TrialConfig.texture_period_m
-    wall_dark: float = TrialConfig.wall_dark
-    wall_light: float = TrialConfig.wall_light
-    robot_gray: float = TrialConfig.robot_gray
+    texture: str = _as_in_trials("texture")
+    texture_period_m: float = _as_in_trials("texture_period_m")
+    wall_dark: float = _as_in_trials("wall_dark")
+    wall_light: float = _as_in_trials("wall_light")
+    robot_gray: float = _as_in_trials("robot_gray")
 
     def __post_init__(self):
-        for name in ("robot_radius_m", "far_gap_m", "crossing_m", "angular_gap_m", "fps",
-                     "texture_period_m", "arena_width_m", "arena_height_m"):
-            if not is_finite_number(getattr(self, name)) or getattr(self, name) <= 0:
-                raise ValueError(f"{name} must be a number > 0, got {getattr(self, name)!r}")
-        for name in ("near_gap_m", "crossing_margin_m", "start_jitter_m", "crossing_jitter_m",
-                     "camera_noise"):
-            if not is_finite_number(getattr(self, name)) or getattr(self, name) < 0:
-                raise ValueError(f"{name} must be a number >= 0, got {getattr(self, name)!r}")
+        check_fields(self)
         if self.near_gap_m >= min(self.far_gap_m, self.angular_gap_m):
             raise ValueError(f"near_gap_m must be below far_gap_m and angular_gap_m, "
                              f"got {self.near_gap_m!r}")

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from runs.experiments import openloop, stage
+from runs.experiments.fields import check_fields, integer
 
 __all__ = ["BankSpec", "Course", "TURN_RATES_RAD_S", "course_list", "render_bank"]
 
@@ -34,7 +35,7 @@ _BANK_KEY = 3  # keeps the bank's random streams apart from openloop's
 class BankSpec:
     """Which courses, how many repeats, which seed (the bank is a function of this)."""
 
-    repeats: int = 3
+    repeats: int = integer(3, 1, 50)
     seed: int = 0
     speeds_cm_s: tuple = (3.0, 6.0, 10.0, 15.0)
     crossings_m: tuple = (0.10, 0.175, 0.25)
@@ -53,9 +54,7 @@ class BankSpec:
     """Path length of the own approach, ending with the shell at the wall."""
 
     def __post_init__(self):
-        if isinstance(self.repeats, bool) or not isinstance(self.repeats, int) \
-                or not 1 <= self.repeats <= 50:
-            raise ValueError(f"repeats must be an int in [1, 50], got {self.repeats!r}")
+        check_fields(self)
 
 
 @dataclass(frozen=True)
