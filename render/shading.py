@@ -83,11 +83,3 @@ class Shading:
             coverage=bool(self.antialias),
             checker_rows=self.checker_rows,
         )
-
-
-def _finite(value) -> bool:
-    return (
-        isinstance(value, (int, float, np.integer, np.floating))
-        and not isinstance(value, bool)
-        and math.isfinite(value)
-    )
