@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 from runs.experiments.openloop import ANGLES_DEG, GRID_SPEEDS_CM_S
 
-__all__ = ["BUDGETS", "Budget", "estimate_seconds", "PAPER", "QUICK"]
+__all__ = ["BUDGETS", "Budget", "EXPLAIN_SEED", "HELD_OUT_FIRST_SEED", "PAPER", "QUICK",
+           "estimate_seconds"]
 
 #: The first of Table II's held-out seeds (README, "Table II, the held-out test").
 HELD_OUT_FIRST_SEED = 16

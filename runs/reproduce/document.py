@@ -14,7 +14,8 @@ from runs.fidelity.table import RULES
 from runs.provenance import provenance
 from runs.reproduce import verdicts as v
 from runs.reproduce.budgets import PAPER
-from runs.reproduce.document_sections import closed_loop_sections, openloop_sections
+from runs.reproduce.document_sections import openloop_sections
+from runs.reproduce.document_tables import table_sections
 
 __all__ = ["build", "figures_of", "png_bytes"]
 
@@ -69,9 +70,10 @@ def summary_rows(results: dict) -> list[list[str]]:
 
 def _summary(ctx, results) -> list[dict]:
     return [
-        {"kind": "h2", "text": "Summary: every claim of the paper and its verdict", "id": "summary"},
+        {"kind": "h2", "text": "Summary: every claim of the paper and its verdict",
+         "id": "summary"},
         {"kind": "p", "text": "A verdict holds or fails on the number beside it; not tested "
-                              "when its part did not run. Open-loop claims: each family of "
+                              "when its part did not run or a rate is undefined. Open-loop claims: each family of "
                               "the calibration's 28 checks (runs/fidelity/claims.py), margins "
                               "in log-spikes (positive holds). Table II: speeds and seeds "
                               "pooled, points (pp). The departure (the literal profile with "
@@ -138,5 +140,5 @@ def build(ctx, results: dict, plan: dict, walls) -> list[dict]:
     blocks += _summary(ctx, results)
     blocks += _provenance(ctx, walls)
     blocks += openloop_sections(ctx, results, plan)
-    blocks += closed_loop_sections(ctx, results, plan)
+    blocks += table_sections(ctx, results, plan)
     return blocks

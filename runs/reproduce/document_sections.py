@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from runs.reproduce import verdicts as v
 
-__all__ = ["closed_loop_sections", "figure_block", "not_run", "openloop_sections"]
+__all__ = ["figure_block", "not_run", "openloop_sections"]
 
 PROFILES = ("literal", "calibrated")
 _PATTERN_TITLES = {"looming": "looming", "recession": "recession", "right": "rightward",
@@ -125,8 +125,3 @@ def openloop_sections(ctx, results, plan) -> list[dict]:
     return _grid(ctx, results, plan) + _angular(ctx, results, plan) + _claims(ctx, results,
                                                                                plan)
 
-
-def closed_loop_sections(ctx, results, plan) -> list[dict]:
-    from runs.reproduce.document_tables import table_sections
-
-    return table_sections(ctx, results, plan)

@@ -20,7 +20,8 @@ from runs.experiments.openloop import PATTERNS, angular_sweep, openloop_grid
 from runs.fidelity.profile import PROFILES, load_profile
 from runs.reproduce.budgets import Budget
 
-__all__ = ["Context", "angular_part", "claims_part", "figure", "openloop_part"]
+__all__ = ["MODEL", "OPENLOOP_SEED", "Context", "angular_part", "claims_part", "figure",
+           "openloop_part", "profile_values"]
 
 #: The model the open-loop figures show: the paper's system.
 MODEL = "lgmds+dsns"
