@@ -30,7 +30,7 @@ from runs.fidelity.table import write_table
 from runs.outputs import write_json_atomic, write_text_atomic
 from runs.provenance import provenance
 
-__all__ = ["claims_of", "confirm", "load_points", "point_configs"]
+__all__ = ["claims_of", "confirm", "load_points", "point_configs", "pooled_rates"]
 
 RULES = objectives.RULES
 
@@ -96,7 +96,7 @@ def claims_of(values, repeats=3) -> dict:
     return {k: [bool(h), float(m)] for k, (h, m) in claims.items()}
 
 
-def _pooled_rows(summaries, rules) -> dict:
+def pooled_rates(summaries, rules) -> dict:
     """{(model, robots): {"sr1": (rate, low, high), "sr2": ...}} in points, speeds pooled."""
     out = {}
     for key, c in objectives.pooled_counts(summaries, rules).items():
@@ -126,7 +126,7 @@ def confirm(out_dir, points, minutes, seeds, repeats=3, runner=None) -> dict:
         write_json_atomic(folder / "claims.json", {"note": f"{FIT}, held out", "claims": claims})
         results.append({**point, "summaries": summaries, "claims": claims,
                         "metrics": {r: objectives.metrics(summaries, r) for r in RULES},
-                        "pooled": {r: _pooled_rows(summaries, r) for r in RULES}})
+                        "pooled": {r: pooled_rates(summaries, r) for r in RULES}})
     write_text_atomic(root / "report.md", _markdown(results, minutes, seeds))
     write_json_atomic(root / "provenance.json", {"note": f"{FIT}, held out", **provenance()})
     return {"report": str(root / "report.md"),

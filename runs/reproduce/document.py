@@ -41,9 +41,12 @@ def _cell(verdict: dict) -> str:
     return f"**{verdict['verdict']}**: {verdict['number']}"
 
 
-def _pooled(results, part, rules):
+def _table(results, part, rules):
+    """(metrics, pooled rates) of a table part under ``rules``, or (None, None)."""
     result = results.get(part)
-    return None if result is None else result["pooled"][rules]
+    if result is None:
+        return None, None
+    return result["metrics"][rules], result["pooled"][rules]
 
 
 def summary_rows(results: dict) -> list[list[str]]:
@@ -57,11 +60,8 @@ def summary_rows(results: dict) -> list[list[str]]:
     rows.append([v.ANGULAR_CLAIM, _cell(v.angular_verdict(angular.get("literal"))),
                  _cell(v.angular_verdict(angular.get("calibrated"))), "-"])
     for rules in RULES:
-        literal = _pooled(results, "table_literal", rules)
-        cells = [v.table_verdicts(literal, literal),
-                 v.table_verdicts(_pooled(results, "table_calibrated", rules),
-                                  _pooled(results, "table_calibrated", rules)),
-                 v.table_verdicts(_pooled(results, "departure", rules), literal)]
+        cells = [v.table_verdicts(*_table(results, part, rules))
+                 for part in ("table_literal", "table_calibrated", "departure")]
         for key, text in (("order", v.ORDER_CLAIM), ("margin", v.MARGIN_CLAIM),
                           ("sr1", v.SR1_CLAIM)):
             rows.append([f"{text} ({rules} rules)", *(_cell(c[key]) for c in cells)])

@@ -157,7 +157,7 @@ def _confirm(ctx, results, plan) -> list[dict]:
         met = sum(bool(h) for h, _ in point["claims"].values())
         items = []
         for rules in RULES:
-            verdict = v.table_verdicts(point["pooled"][rules], point["pooled"][rules])
+            verdict = v.table_verdicts(point["metrics"][rules], point["pooled"][rules])
             items.append(f"{rules}: ordering **{verdict['order']['verdict']}**, margin "
                          f"**{verdict['margin']['verdict']}**: {verdict['order']['number']}")
         items.append(f"open-loop: {met} of {len(point['claims'])} checks met")

@@ -10,14 +10,14 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
-import math
 import pathlib
 
 from runs.execution.parallel import run_trials
 from runs.experiments.trial import TrialConfig
 from runs.fidelity import fit_table_objectives as objectives
+from runs.fidelity.fit_table_objectives import BASELINES
 from runs.fidelity.profile import load_profile
-from runs.fidelity.table import MODELS, RULES, table_configs, table_rows, wilson, write_table
+from runs.fidelity.table import MODELS, RULES, table_configs, table_rows, write_table
 from runs.reproduce.budgets import EXPLAIN_SEED, HELD_OUT_FIRST_SEED
 from runs.reproduce.parts import MODEL, Context, figure
 
@@ -39,16 +39,12 @@ def profile_base(profile: str, extra: dict | None = None) -> TrialConfig:
 
 
 def _pooled(summaries, rules) -> dict:
-    """{"model@robots": {"sr1": [rate, low, high], "sr2": ...}} in points, speeds pooled."""
-    out = {}
-    for (model, robots), c in objectives.pooled_counts(summaries, rules).items():
-        rates = {}
-        for name, hits, total in (("sr1", c["AP"], c["AP"] + c["CwP"]),
-                                  ("sr2", c["ALR"], c["ALR"] + c["ATR"] + c["CwR"])):
-            rate = hits / total if total else math.nan
-            rates[name] = [100.0 * x for x in (rate, *wilson(hits, total))]
-        out[f"{model}@{robots}"] = {**rates, "counts": dict(c)}
-    return out
+    """{"model@robots": {"sr1": [rate, low, high], "sr2": ...}} in points, speeds pooled
+    (``synvis fit-table --confirm``'s)."""
+    from runs.fidelity.fit_table_confirm import pooled_rates
+
+    return {f"{model}@{robots}": {k: list(v) for k, v in rates.items()}
+            for (model, robots), rates in pooled_rates(summaries, rules).items()}
 
 
 def _rows(summaries, rules) -> list[dict]:
@@ -93,17 +89,21 @@ def table_part(ctx: Context, profile: str) -> dict:
 
 
 def departure_part(ctx: Context) -> dict:
-    """The held-out departure on the paper's system alone (its baselines are the
-    literal Table II's, the same trials)."""
+    """The held-out departure on the paper's system alone, beside the baselines of the
+    literal Table II (the same trials, read back from OUT/trials/)."""
     b = ctx.budget
-    configs = table_configs(b.table_minutes, b.table_seeds, models=(MODEL,),
-                            robots=b.table_robots, speeds=b.table_speeds,
-                            base=profile_base("literal", DEPARTURE),
-                            first_seed=HELD_OUT_FIRST_SEED)
-    summaries = run_trials(configs, ctx.out, resume=ctx.resume, **ctx.runner)
-    return {"rows": {r: _rows(summaries, r) for r in RULES},
-            "pooled": {r: _pooled(summaries, r) for r in RULES}, "trials": len(summaries),
-            "settings": DEPARTURE, "figures": {}}
+    grid = {"robots": b.table_robots, "speeds": b.table_speeds,
+            "first_seed": HELD_OUT_FIRST_SEED}
+    own = run_trials(table_configs(b.table_minutes, b.table_seeds, models=(MODEL,),
+                                   base=profile_base("literal", DEPARTURE), **grid),
+                     ctx.out, resume=ctx.resume, **ctx.runner)
+    baselines = run_trials(table_configs(b.table_minutes, b.table_seeds, models=BASELINES,
+                                         base=profile_base("literal"), **grid),
+                           ctx.out, resume=True, **ctx.runner)
+    summaries = own + baselines
+    return {"rows": {r: _rows(own, r) for r in RULES},
+            "pooled": {r: _pooled(summaries, r) for r in RULES}, "trials": len(own),
+            "metrics": _metrics(summaries), "settings": DEPARTURE, "figures": {}}
 
 
 def _kept_arena(folder, config: TrialConfig):

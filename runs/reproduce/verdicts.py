@@ -19,7 +19,7 @@ from runs.fidelity.table import PAPER_SR
 
 __all__ = ["ANGULAR_CLAIM", "FAILS", "FAMILY_CLAIMS", "HOLDS", "LARGE_ANGLES", "MARGIN_CLAIM",
            "NOT_TESTED", "ORDER_CLAIM", "PAPER_MARGINS", "SR1_CLAIM", "angular_verdict",
-           "family_verdicts", "margins", "not_tested", "sr1_verdict", "table_verdicts"]
+           "family_verdicts", "not_tested", "sr1_verdict", "table_verdicts"]
 
 HOLDS, FAILS, NOT_TESTED = "holds", "fails", "not tested"
 
@@ -115,44 +115,39 @@ def _rate(pooled: dict, model: str, robots: int, key: str) -> float:
     return math.nan if value is None else float(value)
 
 
-def margins(own: dict, baselines: dict) -> dict:
-    """{robots: SR2 of the paper's system (``own``) minus the better baseline's, points}."""
-    out = {}
-    for r in DENSITIES:
-        best = [_rate(baselines, m, r, "sr2") for m in BASELINES]
-        best = [b for b in best if not math.isnan(b)]
-        value = _rate(own, DSN_MODEL, r, "sr2")
-        out[r] = value - max(best) if best and not math.isnan(value) else math.nan
-    return out
+def _shown(values) -> str:
+    return " / ".join("-" if x is None or math.isnan(x) else f"{x:+.1f}" for x in values)
 
 
-def _shown(m: dict) -> str:
-    return " / ".join("-" if math.isnan(v) else f"{v:+.1f}" for v in m.values())
+def _undefined(values) -> bool:
+    return any(x is None or math.isnan(x) for x in values)
 
 
-def table_verdicts(own: dict | None, baselines: dict | None) -> dict:
-    """{"order", "margin", "sr1"}: verdicts of pooled rates under one rule set
-    ({"model@robots": {"sr1": [rate, low, high], "sr2": ...}}); ``baselines`` gives
-    LGMD2 and LGMD1 & LGMD2 (the same table, or the literal one for the departure)."""
-    if own is None or baselines is None:
-        return {k: not_tested("part not run") for k in ("order", "margin", "sr1")}
-    m = margins(own, baselines)
-    if any(math.isnan(v) for v in m.values()):
-        return {k: not_tested("a rate is undefined (no event to count)")
-                for k in ("order", "margin", "sr1")}
-    paper = " / ".join(f"{PAPER_MARGINS[r]:+.1f}" for r in DENSITIES)
+def table_verdicts(metrics: dict | None, pooled: dict | None) -> dict:
+    """{"order", "margin", "sr1"} under one rule set: ``metrics`` as ``synvis fit-table``
+    scores a table (runs.fidelity.fit_table_objectives.metrics: ``margin_4``,
+    ``margin_7``, the SR2 of the paper's system minus the better baseline's, points),
+    ``pooled`` its rates ({"model@robots": {"sr1": [rate, low, high], ...}})."""
+    keys = ("order", "margin", "sr1")
+    if metrics is None or pooled is None:
+        return {k: not_tested("part not run") for k in keys}
+    m = [metrics[f"margin_{r}"] for r in DENSITIES]
+    if _undefined(m):
+        return {k: not_tested("a rate is undefined (no event to count)") for k in keys}
+    paper = _shown(PAPER_MARGINS[r] for r in DENSITIES)
     number = f"margin {_shown(m)} pp at 4 / 7 robots (paper {paper})"
-    return {"order": _verdict(all(v > 0 for v in m.values()), number),
-            "margin": _verdict(all(m[r] >= PAPER_MARGINS[r] for r in DENSITIES), number),
-            "sr1": sr1_verdict(own, baselines)}
+    return {"order": _verdict(all(x > 0 for x in m), number),
+            "margin": _verdict(all(x >= PAPER_MARGINS[r] for x, r in zip(m, DENSITIES)),
+                               number),
+            "sr1": sr1_verdict(pooled)}
 
 
-def sr1_verdict(own: dict, baselines: dict) -> dict:
-    gaps = {r: _rate(own, DSN_MODEL, r, "sr1") - _rate(baselines, "lgmd2", r, "sr1")
-            for r in DENSITIES}
-    if any(math.isnan(v) for v in gaps.values()):
+def sr1_verdict(pooled: dict) -> dict:
+    gaps = [_rate(pooled, DSN_MODEL, r, "sr1") - _rate(pooled, "lgmd2", r, "sr1")
+            for r in DENSITIES]
+    if _undefined(gaps):
         return not_tested("a rate is undefined (no event to count)")
-    paper = " / ".join(f"{100 * (PAPER_SR[(DSN_MODEL, r)][0] - PAPER_SR[('lgmd2', r)][0]):+.1f}"
-                       for r in DENSITIES)
-    return _verdict(all(v < 0 for v in gaps.values()),
+    paper = _shown(100 * (PAPER_SR[(DSN_MODEL, r)][0] - PAPER_SR[("lgmd2", r)][0])
+                   for r in DENSITIES)
+    return _verdict(all(x < 0 for x in gaps),
                     f"SR1 minus LGMD2's {_shown(gaps)} pp at 4 / 7 robots (paper {paper})")
