@@ -57,19 +57,15 @@ def _cmd_explain(args) -> int:
 def _replay(out, summary, rows, frames_back):
     import csv
 
-    import numpy as np
-
     from runs.experiments.counterfactual import SCENES, replay_config, replay_onsets
 
     path = out / "frames.parquet"
     if not path.is_file():
         raise UserError(f"{str(path)!r} not found: --counterfactual needs the per-frame poses "
                         f"(run 'synvis arena' without --no-frames)")
-    import pyarrow.parquet as pq
+    from runs.fidelity.explain import load_poses
 
-    table = pq.read_table(path, columns=["x", "y", "heading"])
-    n = int(summary["robots"])
-    poses = np.stack([table[c].to_numpy() for c in ("x", "y", "heading")], 1).reshape(-1, n, 3)
+    poses = load_poses(out, summary["robots"])
     onsets = [(int(r["frame"]), int(r["robot"])) for r in rows]
     from runs.execution.progress import announce_compile, bar
 

@@ -18,8 +18,8 @@ import numpy as np
 
 from runs.errors import UserError
 
-__all__ = ["CLASSES", "TURN_FAST_RAD_S", "load_onsets", "summarise", "format_summary",
-           "plot_explain"]
+__all__ = ["CLASSES", "TURN_FAST_RAD_S", "load_onsets", "load_poses", "summarise",
+           "format_summary", "plot_explain"]
 
 #: The avoidance classes of Table II, and AN.
 CLASSES = ("ALR", "ATR", "AP", "AN")
@@ -56,6 +56,16 @@ def load_onsets(out_dir, rules=None) -> tuple[dict, list[dict]]:
     for r in rows:
         r["class"] = r[column]
     return summary, rows
+
+
+def load_poses(out_dir, robots: int) -> np.ndarray:
+    """(frames, robots, 3) x, y, heading of every robot as recorded in a ``synvis arena``
+    folder's frames.parquet (the counterfactual replay's input)."""
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(pathlib.Path(out_dir) / "frames.parquet", columns=["x", "y", "heading"])
+    poses = np.stack([table[c].to_numpy() for c in ("x", "y", "heading")], 1)
+    return poses.reshape(-1, int(robots), 3)
 
 
 _SUMMARY_KEYS = ("model", "robots", "speed_cm_s", "minutes", "seed", "counts")

@@ -68,18 +68,20 @@ def summary_rows(results: dict) -> list[list[str]]:
     return rows
 
 
+_LEGEND = ("A verdict holds or fails on the number beside it; not tested when its part "
+           "did not run or a rate is undefined. Open-loop claims: each family of the "
+           "calibration's 28 checks (runs/fidelity/claims.py), margins in log-spikes "
+           "(positive holds). Table II: speeds and seeds pooled, points (pp). The departure "
+           "(the literal profile with the switch capped at the LGMD ceiling and no tracking "
+           "turn) changes only the closed loop, so its open-loop cells are '-'; its "
+           "baselines are the literal table's.")
+
+
 def _summary(ctx, results) -> list[dict]:
     return [
         {"kind": "h2", "text": "Summary: every claim of the paper and its verdict",
          "id": "summary"},
-        {"kind": "p", "text": "A verdict holds or fails on the number beside it; not tested "
-                              "when its part did not run or a rate is undefined. Open-loop claims: each family of "
-                              "the calibration's 28 checks (runs/fidelity/claims.py), margins "
-                              "in log-spikes (positive holds). Table II: speeds and seeds "
-                              "pooled, points (pp). The departure (the literal profile with "
-                              "the switch capped at the LGMD ceiling and no tracking turn) "
-                              "changes only the closed loop, so its open-loop cells are '-'; "
-                              "its baselines are the literal table's."},
+        {"kind": "p", "text": _LEGEND},
         {"kind": "table", "caption": ctx.budget.line(),
          "header": ["claim", "literal", "calibrated", "departure"],
          "rows": summary_rows(results)},

@@ -118,15 +118,6 @@ def _kept_arena(folder, config: TrialConfig):
     return held if held.get("config") == json.loads(json.dumps(config.to_dict())) else None
 
 
-def _poses(folder, robots: int):
-    import numpy as np
-    import pyarrow.parquet as pq
-
-    table = pq.read_table(folder / "frames.parquet", columns=["x", "y", "heading"])
-    poses = np.stack([table[c].to_numpy() for c in ("x", "y", "heading")], 1)
-    return poses.reshape(-1, robots, 3)
-
-
 def explain_part(ctx: Context) -> dict:
     """``synvis arena`` (literal profile, seed 21) then ``synvis explain --counterfactual``."""
     from runs.execution.progress import bar
@@ -143,8 +134,9 @@ def explain_part(ctx: Context) -> dict:
     summary, rows = explain.load_onsets(folder, RULES[0])
     onsets = [(int(r["frame"]), int(r["robot"])) for r in rows]
     with bar(REPLAY_FRAMES, "frame", desc=f"replaying {len(onsets)} onsets") as shown:
-        fired = replay_onsets(replay_config(summary), _poses(folder, int(summary["robots"])),
-                              onsets, REPLAY_FRAMES, progress=lambda k: shown.update(1))
+        poses = explain.load_poses(folder, summary["robots"])
+        fired = replay_onsets(replay_config(summary), poses, onsets, REPLAY_FRAMES,
+                              progress=lambda k: shown.update(1))
     stats = explain.summarise(rows, fired)
     title = (f"{MODEL}, 4 robots, 10 cm/s, {config.minutes:g} min, seed {EXPLAIN_SEED}, "
              f"literal: avoidance onsets by {RULES[0]} class")
