@@ -238,3 +238,24 @@ def test_confirmation_points_run_from_the_study_which_is_only_read(tmp_path, mon
     text = report_md.render(blocks)
     assert "**knee_strict** (candidate #3: knee_strict)" in text
     assert re.search(r"open-loop: \d+ of 28 checks met", text)
+
+
+def test_a_damaged_part_file_is_run_again_with_a_warning(tmp_path, monkeypatch, capsys):
+    calls = []
+
+    def part(ctx):
+        calls.append(1)
+        return {"figures": {}}
+
+    monkeypatch.setattr(reproduce_run, "PARTS", (reproduce_run.Part("openloop", "first", part),))
+    monkeypatch.setattr("runs.reproduce.document.build",  # the run, not the report, under test
+                        lambda *args: [{"kind": "h1", "text": "report"}])
+    ctx = Context(out=tmp_path, budget=TINY, workers=1, resume=True)
+    reproduce_run.reproduce(ctx)
+    (tmp_path / "parts" / "openloop.json").write_text("{")
+    (tmp_path / "figures" / "fig5_literal.png").write_bytes(b"an older run's")
+    capsys.readouterr()
+    reproduce_run.reproduce(ctx)
+    assert calls == [1, 1]
+    assert "openloop.json: unreadable" in capsys.readouterr().err
+    assert not (tmp_path / "figures" / "fig5_literal.png").exists()  # no part drew it

@@ -70,9 +70,14 @@ def _say(text: str) -> None:
 def _kept(path: pathlib.Path, key: dict) -> dict | None:
     try:
         held = json.loads(path.read_text())
-    except (OSError, ValueError):
+    except (OSError, UnicodeDecodeError, ValueError) as error:
+        _say(f"warning: {path}: unreadable ({str(error) or type(error).__name__}); running "
+             f"that part again")
         return None
-    if not isinstance(held, dict) or held.get("key") != json.loads(dumps_json(key)):
+    if not isinstance(held, dict) or "result" not in held:
+        _say(f"warning: {path}: not a part's result; running that part again")
+        return None
+    if held.get("key") != json.loads(dumps_json(key)):
         _say(f"warning: {path}: from another budget or study; running that part again")
         return None
     return held
@@ -123,8 +128,11 @@ def reproduce(ctx: Context) -> dict:
     blocks = document.build(ctx, results, plan, walls)
     figures = ctx.out / "figures"
     figures.mkdir(exist_ok=True)
-    for name, fig in document.figures_of(results).items():
+    drawn = document.figures_of(results)
+    for name, fig in drawn.items():
         (figures / f"{name}.png").write_bytes(document.png_bytes(fig))
+    # a figure of a part this run has not (another budget's) would read as this run's
+    remove_stale(figures, [p.name for p in figures.glob("*.png") if p.stem not in drawn])
     write_text_atomic(ctx.out / "report.md", report_md.render(blocks))
     write_text_atomic(ctx.out / "report.html", report_html.render(blocks))
     _write_timing(ctx.out / "timing.csv", walls)
