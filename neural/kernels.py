@@ -109,8 +109,10 @@ def vision_step(coefficients, state, luminance, scratch, frames, record, layers,
     if not (fits_state and fits_scratch and fits_outputs):
         raise ValueError("vision_step: the shapes of its arguments disagree")
     n_px = float(h * w)
-    position = state.history_position[0]
-    slot = state.persistence_slot[0]
+    # the rings' positions taken modulo their lengths, so that no hand-made
+    # state can make them index past their planes
+    position = state.history_position[0] % max(n_t, 1)
+    slot = state.persistence_slot[0] % max(n_i, 1)
     counts = np.zeros(4, dtype=np.int64)
     inhibitory_weight = np.float32(coefficients.inhibitory_weight)
     rise_gain, decay_gain = np.float32(coefficients.rise_gain), np.float32(coefficients.decay_gain)

@@ -100,3 +100,28 @@ def test_the_persistence_ring_goes_on_in_a_copy_and_starts_afresh_on_reset(frame
         np.testing.assert_array_equal(out.turning, going_on[t][4])
     vision.reset()
     _assert_same(_outputs(vision, clip), _outputs(neural.VisionSystem(params, n_robots=2), clip))
+
+
+def test_ring_positions_out_of_range_are_taken_modulo_their_rings():
+    """numba does not check bounds: a state whose spike-history row or
+    persistence plane is past its ring (a state built or edited by hand)
+    steps as the one with them in range, instead of writing past the arrays."""
+    params = neural.VisionParams()
+    n_t, n_i = params.recognition.window_frames, params.retina.persistence_frames
+    clip = _clips()
+    state = neural.VisionState.zeros(params, 2, 72, 99)
+    for frame in clip[:10]:  # robot 1 is spiking from frame 7 on
+        neural.step(params, state, frame)
+    wrapped = state.copy()
+    wrapped.history_position[0] += n_t
+    wrapped.persistence_slot[0] += 3 * n_i
+    for frame in clip[10:20]:
+        _, out = neural.step(params, state, frame)
+        _, out_wrapped = neural.step(params, wrapped, frame)
+        assert out.spikes.any()
+        for name in ("potentials", "spikes", "pattern", "collision", "turning"):
+            np.testing.assert_array_equal(getattr(out_wrapped, name), getattr(out, name))
+        np.testing.assert_array_equal(wrapped.spike_history, state.spike_history)
+        np.testing.assert_array_equal(wrapped.persistence, state.persistence)
+    assert wrapped.history_position[0] == state.history_position[0]
+    assert wrapped.persistence_slot[0] == state.persistence_slot[0]
