@@ -39,3 +39,19 @@ def test_a_table_prints_a_line_per_trial_off_a_terminal(tmp_path, capsys):
     lines = [line for line in capsys.readouterr().err.splitlines() if line.startswith("[")]
     assert len(lines) == 2 and lines[0].startswith("[1/2] lgmd2, 4 robots, ")
     assert "SR1" in lines[0] and "SR2" in lines[0]
+
+
+def test_a_fresh_numba_cache_dir_counts_as_cold(tmp_path):
+    # numba then reads and writes that directory only, whatever the packages'
+    # __pycache__ holds, so the first run there compiles and must say so
+    import os
+    import subprocess
+    import sys
+
+    from runs.execution.warmup import child_environment
+
+    env = {**child_environment(), "NUMBA_CACHE_DIR": str(tmp_path)}
+    code = "from runs.execution.progress import kernels_cached; print(kernels_cached())"
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, check=True, cwd=os.path.dirname(tmp_path))
+    assert done.stdout.strip() == "False"

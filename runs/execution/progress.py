@@ -4,7 +4,7 @@ word when the kernels are being compiled.
 
 from __future__ import annotations
 
-import pathlib
+import pickle
 import sys
 
 __all__ = ["announce_compile", "bar", "kernels_cached", "trial_progress"]
@@ -20,26 +20,26 @@ def bar(total, unit: str, desc: str | None = None):
                 disable=not sys.stderr.isatty())
 
 
+def _cached(dispatcher) -> bool:
+    """Whether numba would load ``dispatcher``'s machine code from its disk cache:
+    its index, where numba looks (``NUMBA_CACHE_DIR`` alone when set), holds code
+    for this very source."""
+    try:
+        return bool(dispatcher._cache._cache_file._load_index())
+    except (AttributeError, OSError, EOFError, ValueError, pickle.UnpicklingError):
+        return False  # numba's private cache API, or an index it cannot read: cold
+
+
 def kernels_cached() -> bool:
     """Whether numba's cache holds compiled kernels of both compiled packages."""
-    import neural
-    import render
+    from neural.kernels import vision_step
+    from render.raycast import render_kernel
 
-    try:
-        from numba.core.config import CACHE_DIR
-    except ImportError:
-        CACHE_DIR = ""
-    for package, entry in ((neural, "kernels.vision_step"), (render, "raycast.render_kernel")):
-        places = [pathlib.Path(package.__file__).parent / "__pycache__"]
-        if CACHE_DIR:
-            places.append(pathlib.Path(CACHE_DIR))
-        if not any(any(p.rglob(f"{entry}-*.nbi")) for p in places if p.is_dir()):
-            return False
-    return True
+    return _cached(vision_step) and _cached(render_kernel)
 
 
 def announce_compile() -> None:
-    """One line before the first run compiles the kernels (about a minute)."""
+    """One line before the first run compiles the kernels (half a minute on two cores)."""
     if not kernels_cached():
         print("compiling kernels (first run only)", file=sys.stderr, flush=True)
 
