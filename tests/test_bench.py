@@ -89,3 +89,30 @@ def test_bench_target_alternates_the_two_targets_and_keeps_each_ones_best(monkey
     assert result["portable"]["kernel_4"] == 500.0 and result["native"]["kernel_4"] == 600.0
     assert result["hour_4_ratio"] == (100.0 / 6) / (100.0 / 5)
     assert "portable / native" in target.format_target(result)
+
+
+def test_bench_compile_alternates_the_two_compiles_and_keeps_each_ones_best(monkeypatch,
+                                                                             capsys):
+    # the child itself, on this process's warm cache (a cold one is minutes of the suite)
+    from runs.bench import compile as bench_compile
+
+    bench_compile._measure(True)
+    measured = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(measured) == {"compile_seconds", "cpu_seconds_main", "cpu_seconds_render"}
+    calls = []
+
+    def child(mode):
+        calls.append(mode)
+        k = len(calls)
+        return {"seconds": 100.0 / k, "cpu_seconds": 80.0, "critical_cpu_seconds": 40.0 + k,
+                **measured}
+
+    monkeypatch.setattr(bench_compile, "_child", child)
+    assert main(["bench", "compile", "--rounds", "2"]) == 0
+    assert calls == ["parallel", "serial"] * 2
+    out = capsys.readouterr().out
+    assert "round 2 of 2, serial: 25.0 s" in out and "busier process CPU" in out
+    result = bench_compile.bench_compile(rounds=1)
+    assert result["speedup"] == (100.0 / 6) / (100.0 / 5)
+    assert main(["bench", "compile", "--rounds", "0"]) == 2
+    assert "--rounds" in capsys.readouterr().err

@@ -8,7 +8,10 @@ from runs.errors import UserError
 
 __all__ = ["register"]
 
-WHAT = ("all", "neural", "render", "loop", "batch", "table", "logging", "target")
+WHAT = ("all", "neural", "render", "loop", "batch", "table", "logging", "target", "compile")
+
+#: Alternating rounds of "target" and "compile" unless --rounds says.
+ROUNDS = {"target": 3, "compile": 1}
 
 
 def _checked(args) -> None:
@@ -54,9 +57,12 @@ def _cmd_bench(args) -> int:
         from runs.experiments.batch import BATCH_TRIALS
 
         args.trials = BATCH_TRIALS
+    if args.rounds is None:
+        args.rounds = ROUNDS.get(args.what, 1)
     _checked(args)
     what = args.what
-    announce_compile()
+    if what != "compile":  # that one compiles afresh in child processes, with caches of its own
+        announce_compile()
     if what == "all":
         result = bench.bench_all(seconds=args.seconds, frames=args.frames, plot=args.plot,
                                  trials=args.trials, table=lambda: _tables(args))
@@ -85,6 +91,12 @@ def _cmd_bench(args) -> int:
                                          frames=min(args.frames, 300), trials=args.trials,
                                          progress=lambda line: print(line, flush=True))}
         print(format_target(result["target"]), flush=True)
+    elif what == "compile":
+        from runs.bench.compile import bench_compile, format_compile
+
+        result = {"compile": bench_compile(rounds=args.rounds,
+                                           progress=lambda line: print(line, flush=True))}
+        print(format_compile(result["compile"]), flush=True)
     else:
         result = {"loop": bench.bench_loop(bench.COUNTS, args.frames)}
         print(bench.format_loop(result["loop"]), flush=True)
@@ -104,7 +116,8 @@ def register(subparsers) -> None:
     bench.add_argument("what", nargs="?", default="all", choices=WHAT,
                        help="all (default); batch: trials in lockstep; table: the whole "
                             "Table II on the local pool; target: the portable kernels against "
-                            "kernels compiled for this host")
+                            "kernels compiled for this host; compile: a cold first run's "
+                            "compile of the demo's kernels, in child processes")
     bench.add_argument("--seconds", type=float, default=1.0, help="timing budget per figure")
     bench.add_argument("--frames", type=int, default=600,
                        help="closed-loop frames timed per robot count")
@@ -118,8 +131,8 @@ def register(subparsers) -> None:
                             "'all' times 1 seed, then N")
     bench.add_argument("--workers", type=int, default=2,
                        help="local worker processes of 'table' (default 2)")
-    bench.add_argument("--rounds", type=int, default=3,
-                       help="alternating rounds of 'target' (default 3)")
+    bench.add_argument("--rounds", type=int, default=None,
+                       help="alternating rounds of 'target' (default 3) and 'compile' (default 1)")
     bench.add_argument("--plot", help="write robot-frames/s against robots and image size (PNG)")
     bench.add_argument("--json", help="also write the figures as one JSON object")
     bench.set_defaults(run=_cmd_bench)
