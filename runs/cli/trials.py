@@ -13,6 +13,7 @@ __all__ = ["register"]
 
 def _cmd_demo(args) -> int:
     from runs.execution.progress import announce_compile
+    from runs.execution.warmup import compile_kernels
     from runs.experiments import demo
     from runs.outputs import writable_dir
     from runs.cli.settings import trial_config
@@ -23,6 +24,7 @@ def _cmd_demo(args) -> int:
     _check_observer(args, config)
     writable_dir(args.out)
     announce_compile()
+    compile_kernels(config)  # a cold first run: on two cores
     with _observed(args, config) as observer:
         demo.run_demo(args.out, observer=observer, layers_of=_layers_of(args), config=config)
     return 0

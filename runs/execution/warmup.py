@@ -19,8 +19,6 @@ import pathlib
 import subprocess
 import sys
 
-import numpy as np
-
 __all__ = ["child_environment", "compile_kernels", "compile_render", "compile_vision_and_arena"]
 
 # the child process: the renderer's kernels for the config on stdin
@@ -33,7 +31,7 @@ def compile_render(config) -> None:
     frame rendered as the trial renders it, so with the same argument types."""
     from runs.experiments.trial import Trial
 
-    Trial(config).render()
+    Trial(config).rehearse(render=True)
 
 
 def compile_vision_and_arena(config) -> None:
@@ -41,13 +39,7 @@ def compile_vision_and_arena(config) -> None:
     of ``config``, rendering nothing: blank views of the renderer's type and shape."""
     from runs.experiments.trial import Trial
 
-    trial = Trial(config)
-    camera = trial.camera
-    trial.poses = trial.worlds.poses()
-    trial.views = np.zeros((trial.worlds.n_robots, camera.height, camera.width), np.uint8)
-    trial.see()
-    trial.control()
-    trial.physics()
+    Trial(config).rehearse(render=False)
 
 
 def _render_child(fields: dict) -> None:

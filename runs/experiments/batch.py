@@ -245,6 +245,21 @@ class Batch:
         self.sense()
         self.act()
 
+    def rehearse(self, render: bool) -> None:
+        """A frame's kernels run once, so that a cold first run compiles them
+        (runs.execution.warmup), after which the batch is thrown away: with
+        ``render`` the views alone; else the rest of the frame on blank views
+        of the renderer's type and shape."""
+        if render:
+            self.render()
+            return
+        self.poses = self.worlds.poses()
+        self.views = np.zeros((self.worlds.n_robots, self.camera.height, self.camera.width),
+                              np.uint8)
+        self.see()
+        self.control()
+        self.physics()
+
     def _explain(self, k, event, observed):
         robot = int(self.worlds.starts[k]) + event.robot
         group = next(g for g in self.vision_groups if g.start <= robot < g.stop)

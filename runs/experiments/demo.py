@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import pathlib
 
-from runs.execution.warmup import compile_kernels
 from runs.experiments.arena_run import run_arena
 from runs.experiments.trial import TrialConfig
 
@@ -16,10 +15,8 @@ DEMO = TrialConfig(model="lgmds+dsns", robots=4, speed_cm_s=10.0, minutes=2.0, s
 
 def run_demo(out="out/demo", observer=None, layers_of=None, config=DEMO) -> dict:
     """Run ``config`` (DEMO, or DEMO under a profile) into ``out``; ``observer(trial)``
-    is called after every frame (as in run_trial). A cold first run compiles the
-    kernels first, on two cores (runs.execution.warmup)."""
+    is called after every frame (as in run_trial)."""
     out = pathlib.Path(out)
-    compile_kernels(config)
     summary = run_arena(config, out, observer=observer, layers_of=layers_of)
     counts = ", ".join(f"{k} {v}" for k, v in summary["counts"].items())
 
