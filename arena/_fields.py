@@ -5,9 +5,9 @@ Each scalar field of ``arena``'s config dataclasses is made by :func:`number`,
 and every ``__post_init__`` calls :func:`check_fields`, so that a range is
 written once, beside its field.
 
-What a field accepts is what ``runs``, ``neural`` and ``render`` accept (each
-package has its own copy of this check, as they do not import each other;
-tests/test_validators.py holds them to one behaviour): an int field takes a
+What a field accepts is what ``neural`` and ``render`` accept (each package
+has its own copy of this check, as they do not import each other; ``runs``
+uses this one; tests/test_validators.py holds them to one behaviour): an int field takes a
 Python or NumPy integer, a number field any finite Python or NumPy real;
 never a bool, NaN or an infinity. NumPy scalars are stored as the Python
 int or float of the same value.

@@ -133,10 +133,14 @@ def test_the_open_loop_stage_takes_what_a_trial_takes():
 
 
 def test_the_packages_copies_of_the_check_are_one_check():
-    # neural, render and arena do not import each other, nor runs: each keeps a copy
-    copies = [ROOT / "arena" / "_fields.py", ROOT / "render" / "_fields.py",
-              ROOT / "runs" / "experiments" / "fields.py"]
+    # render and arena do not import each other: each keeps a copy; runs uses arena's
+    copies = [ROOT / "arena" / "_fields.py", ROOT / "render" / "_fields.py"]
     assert len({_code(path) for path in copies}) == 1
+    import arena._fields
+    import runs.experiments.fields as runs_fields
+
+    for name in runs_fields.__all__:
+        assert getattr(runs_fields, name) is getattr(arena._fields, name)
 
 
 def _one_line(call):
