@@ -180,3 +180,25 @@ def test_results_are_byte_identical_and_files_share_a_mode(tmp_path):
     modes = {p.stat().st_mode & 0o777 for p in pathlib.Path(tmp_path / "a").rglob("*")
              if p.is_file()}
     assert len(modes) == 1, modes
+
+
+SYNTAX = [
+    (["arena", "--out", "{tmp}/a", "--robots", "four"], "invalid int value: 'four'"),
+    (["table", "--out", "{tmp}/t", "--minutes", "soon"], "invalid float value: 'soon'"),
+    (["arena", "--minutes", "1"], "required: --out"),
+    (["nosuch"], "invalid choice: 'nosuch'"),
+    (["fit-table", "--out", "{tmp}/f", "--rungs"], "--rungs"),
+]
+
+
+@pytest.mark.parametrize("argv, needle", SYNTAX, ids=[" ".join(a[:2]) for a, _ in SYNTAX])
+def test_a_bad_command_line_is_one_line_too(tmp_path, capsys, argv, needle):
+    # argparse's own errors (a wrong type, a missing flag) as every other bad input:
+    # one line naming the value, exit 2, no usage block and nothing made
+    with pytest.raises(SystemExit) as stop:
+        main([a.format(tmp=tmp_path) for a in argv])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("synvis") and ": error: " in err and err.count("\n") == 1, err
+    assert needle in err and "--help" in err, err
+    assert not list(tmp_path.iterdir())

@@ -47,8 +47,16 @@ def _vision_params(model, overrides=None):
         raise relabel(error, {"model": "--model"}) from None
 
 
+class _Parser(argparse.ArgumentParser):
+    """One line for a bad command line, as for every other bad input (the usage is
+    one ``--help`` away); its subcommands' parsers are of this class too."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="synvis",
         description="Synthetic neural vision system (LGMD1, LGMD2, DSN-R, DSN-L) "
                     "for simulated Colias micro-robots.")
