@@ -79,12 +79,13 @@ QUICK = Budget("quick", openloop_repeats=3, angular_repeats=3, claims_repeats=3,
 BUDGETS = {b.name: b for b in (QUICK, PAPER)}
 
 # What the estimate assumes, on idle cores like the project's (AMD EPYC): worker-seconds
-# a robot-minute of closed-loop trial (the bench's 60-minute Table II, 3,960 robot-minutes
-# in 168 s on 2 workers, gives 0.085; the README's screening, 15,360 in 1,225 s, 0.16),
+# a robot-minute of closed-loop trial (the paper budget's run on 2 workers, the portable
+# kernels, two niced searches beside it: the departure's 6,600 robot-minutes in 713 s,
+# 0.22; the screening's 15,360 in 2,112 s, 0.28),
 # the start of a pool and its kernels, a course-repeat of the grid or the sweep
 # (openloop --all --repeats 10: 160 in 5 s), a profile's bank at one repeat, a replayed
 # avoidance onset and the onsets a robot-minute (the README's seed 21: 974 in 40), a figure.
-_S_ROBOT_MINUTE = 0.12
+_S_ROBOT_MINUTE = 0.22
 _S_POOL = 10.0
 _S_COURSE_REPEAT = 0.03
 _S_BANK_REPEAT = 1.0
