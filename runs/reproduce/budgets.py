@@ -79,13 +79,13 @@ QUICK = Budget("quick", openloop_repeats=3, angular_repeats=3, claims_repeats=3,
 BUDGETS = {b.name: b for b in (QUICK, PAPER)}
 
 # What the estimate assumes, on idle cores like the project's (AMD EPYC): worker-seconds
-# a robot-minute of closed-loop trial (the paper budget's run on 2 workers, the portable
-# kernels, two niced searches beside it: the departure's 6,600 robot-minutes in 713 s,
-# 0.22; the screening's 15,360 in 2,112 s, 0.28),
+# a robot-minute of closed-loop trial (the portable kernels on 2 workers: a 10-minute
+# Table II on 4 seeds, 2,640 robot-minutes, in 216 s on idle cores, 0.16; the paper
+# budget's departure, 6,600 in 713 s beside two niced searches, 0.22),
 # the start of a pool and its kernels, a course-repeat of the grid or the sweep
 # (openloop --all --repeats 10: 160 in 5 s), a profile's bank at one repeat, a replayed
 # avoidance onset and the onsets a robot-minute (the README's seed 21: 974 in 40), a figure.
-_S_ROBOT_MINUTE = 0.22
+_S_ROBOT_MINUTE = 0.18
 _S_POOL = 10.0
 _S_COURSE_REPEAT = 0.03
 _S_BANK_REPEAT = 1.0
