@@ -168,6 +168,7 @@ def _settings(args, allowed_extra=(), grid_hints=None) -> tuple[dict, dict, dict
 
 def _cmd_arena(args) -> int:
     from runs.execution.progress import announce_compile
+    from runs.execution.warmup import compile_kernels
     from runs.experiments.arena_run import run_arena
     from runs.outputs import writable_dir
     from runs.cli.settings import trial_config
@@ -177,6 +178,7 @@ def _cmd_arena(args) -> int:
     _check_observer(args, config)
     writable_dir(args.out)
     announce_compile()
+    compile_kernels(config)
     with _observed(args, config) as observer:
         summary = run_arena(config, args.out, frames=not args.no_frames, observer=observer,
                             layers_of=_layers_of(args))

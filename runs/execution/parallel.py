@@ -29,6 +29,7 @@ from runs.execution.progress import announce_compile
 from runs.execution.progress import bar as progress_bar
 from runs.execution.relay import batch_progress, reporter
 from runs.execution.stopping import Interrupted, RunFailed, death_of, stop_workers, worker_init
+from runs.execution.warmup import compile_kernels
 from runs.experiments.batch import BATCH_TRIALS, batch_key, run_batch
 from runs.experiments.trial import TrialConfig, run_trial
 from runs.outputs import write_json_atomic
@@ -270,6 +271,8 @@ def _finished(configs, out_dir, resume) -> tuple[dict[str, dict], list[TrialConf
 
 def _run(todo, out_dir, workers, scheduler, bar, results, total) -> None:
     announce_compile()
+    if not scheduler:  # the local workers load what this process compiled, on two cores
+        compile_kernels(todo[0])
     # longest first, so that no worker is left with a long batch at the end
     batches = plan_batches(todo, _worker_count(workers, scheduler, len(todo)))
     # the pool stops before the relay's manager: a worker that took its next batch

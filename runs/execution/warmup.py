@@ -31,7 +31,7 @@ def compile_render(config) -> None:
     frame rendered as the trial renders it, so with the same argument types."""
     from runs.experiments.trial import Trial
 
-    Trial(config).rehearse(render=True)
+    Trial(config).rehearse_render()
 
 
 def compile_vision_and_arena(config) -> None:
@@ -39,7 +39,7 @@ def compile_vision_and_arena(config) -> None:
     of ``config``, rendering nothing: blank views of the renderer's type and shape."""
     from runs.experiments.trial import Trial
 
-    Trial(config).rehearse(render=False)
+    Trial(config).rehearse_rest()
 
 
 def _render_child(fields: dict) -> None:

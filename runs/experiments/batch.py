@@ -245,14 +245,15 @@ class Batch:
         self.sense()
         self.act()
 
-    def rehearse(self, render: bool) -> None:
-        """A frame's kernels run once, so that a cold first run compiles them
-        (runs.execution.warmup), after which the batch is thrown away: with
-        ``render`` the views alone; else the rest of the frame on blank views
-        of the renderer's type and shape."""
-        if render:
-            self.render()
-            return
+    def rehearse_render(self) -> None:
+        """The renderer's kernels run once on this batch's views, so that a cold
+        first run compiles them (runs.execution.warmup); the batch is then thrown
+        away."""
+        self.render()
+
+    def rehearse_rest(self) -> None:
+        """The rest of a frame's kernels run once, on blank views of the
+        renderer's type and shape, for the same reason as :meth:`rehearse_render`."""
         self.poses = self.worlds.poses()
         self.views = np.zeros((self.worlds.n_robots, self.camera.height, self.camera.width),
                               np.uint8)
