@@ -127,7 +127,9 @@ def test_a_killed_worker_is_one_line_and_resume_finishes_the_table(tmp_path, who
 def test_an_unwritable_trials_folder_is_one_line_and_keeps_the_finished_trials(tmp_path, whole):
     out = tmp_path / "unwritable"
     process = _start(out, workers=1)  # batches one after the other: none lands mid-swap
-    _wait_for_trials(process, out / "trials", settle_s=0.3)
+    # a batch's files land within 10 ms, and the next batch takes some 0.4 s on
+    # an idle machine: a longer settle let the whole run finish before the swap
+    _wait_for_trials(process, out / "trials", settle_s=0.05)
     kids = _children(process.pid)
     (out / "trials").rename(out / "kept")
     (out / "trials").symlink_to(UNWRITABLE)  # chmod a-w would not stop root
