@@ -63,7 +63,14 @@ from .behaviour_state import (
 from .config import ArenaConfig
 from .drive import eq13_wheels
 
-__all__ = ["Behaviour", "behaviour_step"]
+__all__ = ["Behaviour", "DEPENDENCIES", "DEPENDENCY_DIGEST", "behaviour_step"]
+
+#: The modules whose code or constants the disk cache of :func:`behaviour_step` holds:
+#: numba keys that cache on this file alone (numba issue 1833), so this file
+#: carries their digest, and an edit to one of them changes it too
+#: (tests/test_kernel_caches.py fails until DEPENDENCY_DIGEST is set anew).
+DEPENDENCIES = ("behaviour_params", "behaviour_state", "drive")
+DEPENDENCY_DIGEST = "038a62df4c1c940e"
 
 
 class Behaviour:

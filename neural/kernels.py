@@ -9,7 +9,7 @@ text; older numba releases on its mtime), while the machine code cached with
 it holds the code of those modules and the constants and field orders of
 :mod:`neural.state` and :mod:`neural.coefficients` (``DEPENDENCIES``): after
 editing one of them, set ``DEPENDENCY_DIGEST`` to their new digest, which
-changes this file (a test in tests/test_neural_kernels.py fails until then,
+changes this file (a test in tests/test_kernel_caches.py fails until then,
 and gives the value).
 """
 
@@ -58,7 +58,7 @@ LAYER_NAMES = ("on", "off", "s_lgmd1", "s_lgmd2", "dsn")
 #: The modules whose code or constants :func:`vision_step`'s disk cache holds.
 DEPENDENCIES = ("_jit", "coefficients", "lamina", "lobula", "medulla", "state")
 
-#: The digest of DEPENDENCIES' sources (tests/test_neural_kernels.py), here so
+#: The digest of DEPENDENCIES' sources (tests/test_kernel_caches.py), here so
 #: that no edit to them leaves this file, and so the cache's key, as it was.
 DEPENDENCY_DIGEST = "1ff0c1e33c86cd82"
 

@@ -13,7 +13,14 @@ from numba import njit
 
 from render.hashing import _splitmix
 
-__all__ = ["NOISE_STEPS", "TABLE_BITS", "noise_table", "row_offset"]
+__all__ = ["DEPENDENCIES", "DEPENDENCY_DIGEST", "NOISE_STEPS", "TABLE_BITS", "noise_table", "row_offset"]
+
+#: The modules whose code or constants the disk cache of :func:`_fill` holds:
+#: numba keys that cache on this file alone (numba issue 1833), so this file
+#: carries their digest, and an edit to one of them changes it too
+#: (tests/test_kernel_caches.py fails until DEPENDENCY_DIGEST is set anew).
+DEPENDENCIES = ("hashing",)
+DEPENDENCY_DIGEST = "d50ffb1319654db0"
 
 #: log2 of the number of row offsets: two rows of noise share a run of
 #: entries for a given shift with probability 2**-TABLE_BITS.

@@ -46,7 +46,15 @@ from render.walls import (
     walls_in_view,
 )
 
-__all__ = ["render_kernel"]
+__all__ = ["DEPENDENCIES", "DEPENDENCY_DIGEST", "render_kernel"]
+
+#: The modules whose code or constants the disk cache of :func:`render_kernel` holds:
+#: numba keys that cache on this file alone (numba issue 1833), so this file
+#: carries their digest, and an edit to one of them changes it too
+#: (tests/test_kernel_caches.py fails until DEPENDENCY_DIGEST is set anew).
+DEPENDENCIES = ("discs", "fixed_point", "hashing", "kernel_args", "noise",
+                "pixels", "rays", "spans", "texture", "walls")
+DEPENDENCY_DIGEST = "80fd7e3214a02f45"
 
 
 @njit(cache=True, error_model="numpy")

@@ -1,10 +1,6 @@
 """The numba kernels against the slow NumPy reference, layer by layer; the
 pure step, the state and the work space."""
 
-import hashlib
-import pathlib
-
-import numba
 import numpy as np
 import pytest
 from neural.reference import ReferenceVision
@@ -263,45 +259,6 @@ def test_pattern_and_comparison_values_are_the_kernels():
                                                 lobula.TRANSLATION_LEFT]
     assert [neural.COMPARISONS.index(c) for c in ("raw", "capped", "normalised")] == [
         lobula.RAW, lobula.CAPPED, lobula.NORMALISED]
-
-
-def test_the_cached_vision_step_is_not_older_than_the_modules_it_holds():
-    """numba keys the disk cache of vision_step on neural/kernels.py alone
-    (numba issue 1833), while the machine code cached holds the code and
-    constants of kernels.DEPENDENCIES: after an edit to one of them, a cache
-    written before it would still be loaded."""
-    folder = pathlib.Path(kernels.__file__).parent
-    entry = (folder / "kernels.py").stat().st_mtime
-    newest = max((folder / f"{name}.py").stat().st_mtime for name in kernels.DEPENDENCIES)
-    places = [folder / "__pycache__"]
-    if numba.config.CACHE_DIR:
-        places.append(pathlib.Path(numba.config.CACHE_DIR))
-    cached = [path for place in places if place.is_dir()
-              for path in place.rglob("kernels.vision_step-*.nbc")]
-    # a file older than kernels.py is not loaded (numba checks that file's stamp)
-    stale = [path.name for path in cached if entry <= path.stat().st_mtime < newest]
-    assert not stale, ("neural/kernels.py is older than a module its cached machine code "
-                       "holds: touch neural/kernels.py")
-
-
-def _dependency_digest():
-    folder = pathlib.Path(kernels.__file__).parent
-    h = hashlib.sha256()
-    for name in kernels.DEPENDENCIES:
-        h.update(name.encode() + b"\0")
-        h.update((folder / f"{name}.py").read_bytes().replace(b"\r\n", b"\n") + b"\0")
-    return h.hexdigest()[:16]
-
-
-def test_kernels_py_changes_with_every_module_the_cached_vision_step_holds():
-    """numba keys the disk cache of vision_step on the text of neural/kernels.py
-    (numba 0.68; its mtime in older releases), while the machine code cached
-    holds the code and constants of kernels.DEPENDENCIES: kernels.py carries
-    their digest, so that an edit to one of them changes kernels.py too, and
-    a cache written before it is not loaded."""
-    assert kernels.DEPENDENCY_DIGEST == _dependency_digest(), (
-        f"a module vision_step's cached machine code holds has changed: set "
-        f"DEPENDENCY_DIGEST in neural/kernels.py to {_dependency_digest()!r}")
 
 
 def test_step_into_writes_what_step_returns_and_refuses_outputs_that_do_not_fit():
