@@ -17,10 +17,10 @@ _configure()  # the kernels' CPU target, before any kernel module is imported
 
 from render.camera import Camera
 from render.hashing import as_key
-from render.views import render_scenes, render_views
+from render.views import Scenes, render_scenes, render_views
 from render.shading import ROBOT_GRAY, ROBOT_HEIGHT_M, Shading
 from render.texture import TEXTURES
 from render.topdown import topdown, topdown_pixels
 
-__all__ = ["Camera", "Shading", "TEXTURES", "as_key", "render_scenes", "render_views", "topdown",
+__all__ = ["Camera", "Scenes", "Shading", "TEXTURES", "as_key", "render_scenes", "render_views", "topdown",
            "topdown_pixels", "ROBOT_GRAY", "ROBOT_HEIGHT_M"]

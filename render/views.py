@@ -7,10 +7,10 @@ import numpy as np
 
 from render.camera import Camera
 from render.raycast import render_kernel
-from render.scene import check_keys, check_scenes
+from render.scene import _first_problem, _message, _table, check_keys, check_scenes
 from render.shading import Shading
 
-__all__ = ["render_scenes", "render_views"]
+__all__ = ["Scenes", "render_scenes", "render_views"]
 
 _KEY_MASK = (1 << 64) - 1
 
@@ -85,14 +85,63 @@ def render_scenes(
     poses, discs, walls, own, view_starts, disc_starts = check_scenes(
         poses, discs, walls, own, view_starts, disc_starts
     )
-    scenes = view_starts.shape[0] - 1
-    noise_keys = check_keys("noise_keys", noise_keys, scenes)
-    if texture_seeds is None:
-        texture_seeds = np.full(scenes, shading.kernel_numbers.texture_seed, dtype=np.uint64)
-    else:
-        texture_seeds = check_keys("texture_seeds", texture_seeds, scenes)
-    return _render(cam, shading, poses, discs, walls, own, view_starts, disc_starts, noise_keys,
-                   texture_seeds)  # fmt: skip
+    noise_keys = check_keys("noise_keys", noise_keys, view_starts.shape[0] - 1)
+    scenes = Scenes(cam, walls, own, view_starts, disc_starts, shading=shading,
+                    texture_seeds=texture_seeds, observers=poses.shape[0])
+    return scenes.render(poses, discs, noise_keys)
+
+
+class Scenes:
+    """What :func:`render_scenes` takes but the poses, discs and noise keys, checked
+    once, for a loop that renders the same scenes frame after frame (a batch of
+    trials): :meth:`render` then checks only what changes, in one numba pass.
+
+    ``observers``: the number of observers (None: ``view_starts[-1]``) when ``own`` is None.
+    """
+
+    def __init__(self, cam: Camera, walls, own, view_starts, disc_starts, *,
+                 shading: Shading | None = None, texture_seeds=None, observers=None):
+        self.cam = cam
+        self.shading = _check_render(cam, shading)
+        n = observers if observers is not None else _last(view_starts)
+        poses, discs = np.zeros((n, 3)), np.ones((_last(disc_starts), 4))
+        _, _, self.walls, self.own, self.view_starts, self.disc_starts = check_scenes(
+            poses, discs, walls, own, view_starts, disc_starts)
+        self.count = self.view_starts.shape[0] - 1
+        if texture_seeds is None:
+            seed = self.shading.kernel_numbers.texture_seed
+            texture_seeds = np.full(self.count, seed, dtype=np.uint64)
+        self.texture_seeds = check_keys("texture_seeds", texture_seeds, self.count)
+        # the numbers as plain tuples, cheaper to dispatch on (render.kernel_args)
+        self._numbers = (tuple(cam.kernel_numbers), tuple(self.shading.kernel_numbers))
+
+    def render(self, poses, discs, noise_keys) -> np.ndarray:
+        """(n, cam.height, cam.width) uint8: every observer's view, as
+        :func:`render_scenes` draws it from these poses, discs and noise keys."""
+        poses, discs = _table("poses", poses), _table("discs", discs)
+        code, i, j = _first_problem(poses, discs, self.walls, self.own, self.view_starts,
+                                    self.disc_starts)
+        if code:
+            raise ValueError(_message(code, i, j, poses, discs, self.walls, self.own,
+                                      self.view_starts, self.disc_starts))
+        if not (type(noise_keys) is np.ndarray and noise_keys.dtype is _UINT64
+                and noise_keys.shape == (self.count,)):
+            noise_keys = check_keys("noise_keys", noise_keys, self.count)
+        out = np.empty((poses.shape[0], self.cam.height, self.cam.width), dtype=np.uint8)
+        render_kernel(poses, discs, self.walls, self.own, self.view_starts, self.disc_starts,
+                      *self._numbers, noise_keys, self.texture_seeds, self.cam.noise_table, out)
+        return out
+
+
+_UINT64 = np.dtype(np.uint64)
+
+
+def _last(starts):
+    """starts[-1] as an int, 0 where the starts are not yet checked to be ints."""
+    try:
+        return max(int(np.asarray(starts).reshape(-1)[-1]), 0)
+    except (TypeError, ValueError, IndexError):
+        return 0
 
 
 def _check_render(cam, shading) -> Shading:

@@ -207,3 +207,42 @@ def test_the_good_batch_of_the_bad_input_tests_renders():
     assert views.shape == (3, 72, 99)
     with pytest.raises(TypeError):
         render.render_scenes(CAM, POSES, DISCS3, WALLS, GOOD["own"], [0, 2, 3], [0, 1, 3])
+
+
+# --- prepared scenes --------------------------------------------------------------------------
+
+
+def test_prepared_scenes_render_what_render_scenes_does_frame_after_frame():
+    poses, discs, own, view_starts, disc_starts = batch(7, [3, 2, 4], [3, 1, 5])
+    shading = render.Shading(texture="random")
+    seeds = np.array([5, 6, 7], np.uint64)
+    scenes = render.Scenes(NOISY, WALLS, own, view_starts, disc_starts, shading=shading,
+                           texture_seeds=seeds)
+    rng = np.random.default_rng(0)
+    for frame in range(4):
+        moved = poses + rng.normal(0.0, 0.01, poses.shape)
+        keys = np.array([frame, frame + 1, 2**63 + frame], np.uint64)
+        expected = render.render_scenes(NOISY, moved, discs, WALLS, own, view_starts,
+                                        disc_starts, shading=shading, noise_keys=keys,
+                                        texture_seeds=seeds)
+        assert np.array_equal(scenes.render(moved, discs, keys), expected)
+        assert np.array_equal(scenes.render(moved, discs, keys.tolist()), expected)
+
+
+@pytest.mark.parametrize("poses, discs, keys, message", [
+    (np.full((3, 3), np.nan), DISCS3, [1, 2], r"poses\[0, 0\] is not finite"),
+    (POSES, DISCS3 * [1, 1, -1, 1], [1, 2], r"discs\[0, 2\] \(radius\) must be > 0"),
+    (POSES[:2], DISCS3, [1, 2], r"view_starts\[2\] \(the last\) must be the number of poses"),
+    (POSES, DISCS3, [1], r"noise_keys must have shape \(2,\), one per scene"),
+])
+def test_prepared_scenes_check_each_frame_s_poses_discs_and_keys(poses, discs, keys, message):
+    scenes = render.Scenes(CAM, WALLS, GOOD["own"], GOOD["view_starts"], GOOD["disc_starts"])
+    with pytest.raises(ValueError, match=message):
+        scenes.render(poses, discs, keys)
+
+
+def test_prepared_scenes_check_their_layout_once():
+    with pytest.raises(ValueError, match=r"view_starts\[0\] must be 0, got 1"):
+        render.Scenes(CAM, WALLS, GOOD["own"], [1, 2, 3], GOOD["disc_starts"])
+    with pytest.raises(ValueError, match=r"own\[1\] = -2 is not -1"):
+        render.Scenes(CAM, WALLS, [0, -2, 0], GOOD["view_starts"], GOOD["disc_starts"])

@@ -51,13 +51,11 @@ class Eye:
         return render.render_views(self.camera, poses, discs, self.walls, own,
                                    noise_key=noise_key, shading=self.shading)
 
-    def scenes(self, poses, discs, own, starts, noise_keys, texture_seeds) -> np.ndarray:
-        """(N, H, W): the observers of K scenes in one call, scene k's robots rows
-        ``starts[k]:starts[k + 1]`` of ``poses`` and of ``discs``, drawn with its own
-        noise key and texture seed (render.render_scenes)."""
-        return render.render_scenes(self.camera, poses, discs, self.walls, own, starts, starts,
-                                    shading=self.shading, noise_keys=noise_keys,
-                                    texture_seeds=texture_seeds)
+    def prepared(self, own, starts, texture_seeds) -> render.Scenes:
+        """The scenes of :meth:`scenes` but for the poses, discs and noise keys,
+        checked once, for a loop that renders them every frame."""
+        return render.Scenes(self.camera, self.walls, own, starts, starts, shading=self.shading,
+                             texture_seeds=texture_seeds)
 
     def alone(self, pose, discs, own, noise_key: int) -> np.ndarray:
         """(H, W): one observer in a scene of its own (an open-loop repeat sees
