@@ -51,7 +51,7 @@ def timed_frame(trial, totals):
 #: system, the behaviours and the physics. Each is timed on this trial's own
 #: objects, so that no library is patched.
 SUBSYSTEMS = (
-    ("render", ("eye",), "scenes"),
+    ("render", ("scenes",), "render"),
     ("neural", ("vision",), "step_into"),
     ("control", ("ctrl",), "step"),
     ("physics", ("worlds",), "step"),

@@ -113,7 +113,7 @@ class Batch:
                                        np.uint64)
         self._discs = Discs(trials)
         self.own = np.concatenate([np.arange(c.robots, dtype=np.int64) for c in trials])
-        self._scenes = self.eye.prepared(self.own, starts, self._texture_seeds)
+        self.scenes = self.eye.prepared(self.own, starts, self._texture_seeds)
         self.vision_groups = (groups([v for v, _ in self._params], starts, self._vision_part)
                               if vision else [])
         # runs of equal behaviour within runs of equal vision: each lies inside one vision call
@@ -151,7 +151,7 @@ class Batch:
         self.discs = self._discs.at(poses)
         keys = np.array([render.as_key(c.noise_key(self.frame)) for c in self._trials],
                         np.uint64)
-        self.views = self._scenes.render(poses, self.discs, keys)
+        self.views = self.scenes.render(poses, self.discs, keys)
 
     def see(self) -> None:
         """The vision systems: one call for each run of trials sharing vision

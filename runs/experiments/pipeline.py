@@ -52,8 +52,9 @@ class Eye:
                                    noise_key=noise_key, shading=self.shading)
 
     def prepared(self, own, starts, texture_seeds) -> render.Scenes:
-        """The scenes of :meth:`scenes` but for the poses, discs and noise keys,
-        checked once, for a loop that renders them every frame."""
+        """render.Scenes of K scenes, scene k's robots rows ``starts[k]:starts[k + 1]``
+        of the poses and discs :meth:`render.Scenes.render` takes each frame, drawn
+        with its own noise key and texture seed; ``own`` as render.render_scenes takes it."""
         return render.Scenes(self.camera, self.walls, own, starts, starts, shading=self.shading,
                              texture_seeds=texture_seeds)
 
