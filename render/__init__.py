@@ -22,5 +22,5 @@ from render.shading import ROBOT_GRAY, ROBOT_HEIGHT_M, Shading
 from render.texture import TEXTURES
 from render.topdown import topdown, topdown_pixels
 
-__all__ = ["Camera", "Scenes", "Shading", "TEXTURES", "as_key", "render_scenes", "render_views", "topdown",
-           "topdown_pixels", "ROBOT_GRAY", "ROBOT_HEIGHT_M"]
+__all__ = ["Camera", "Scenes", "Shading", "TEXTURES", "as_key", "render_scenes", "render_views",
+           "topdown", "topdown_pixels", "ROBOT_GRAY", "ROBOT_HEIGHT_M"]

@@ -13,7 +13,8 @@ from numba import njit
 
 from render.hashing import _splitmix
 
-__all__ = ["DEPENDENCIES", "DEPENDENCY_DIGEST", "NOISE_STEPS", "TABLE_BITS", "noise_table", "row_offset"]
+__all__ = ["DEPENDENCIES", "DEPENDENCY_DIGEST", "NOISE_STEPS", "TABLE_BITS", "noise_table",
+           "row_offset"]
 
 #: The modules whose code or constants the disk cache of :func:`_fill` holds:
 #: numba keys that cache on this file alone (numba issue 1833), so this file

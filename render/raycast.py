@@ -54,7 +54,7 @@ __all__ = ["DEPENDENCIES", "DEPENDENCY_DIGEST", "render_kernel"]
 #: (tests/test_kernel_caches.py fails until DEPENDENCY_DIGEST is set anew).
 DEPENDENCIES = ("discs", "fixed_point", "hashing", "kernel_args", "noise",
                 "pixels", "rays", "spans", "texture", "walls")
-DEPENDENCY_DIGEST = "80fd7e3214a02f45"
+DEPENDENCY_DIGEST = "208a4306d6917fc8"
 
 
 @njit(cache=True, error_model="numpy")

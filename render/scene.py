@@ -12,7 +12,7 @@ from numba import njit
 
 from render.hashing import as_key
 
-__all__ = ["check_keys", "check_scene", "check_scenes"]
+__all__ = ["check_frame", "check_keys", "check_scene", "check_scenes"]
 
 _LAYOUTS = {
     "poses": ((3,), "(n, 3)"),
@@ -36,8 +36,7 @@ def check_scenes(poses, discs, walls, own, view_starts=None, disc_starts=None):
 
     Starts None (both) mean one scene: (0, n) and (0, m).
     """
-    poses = _table("poses", poses)
-    discs = _table("discs", discs)
+    poses, discs = _table("poses", poses), _table("discs", discs)
     walls = _table("walls", walls)
     own = _own(own, poses.shape[0])
     if view_starts is None and disc_starts is None:
@@ -50,11 +49,20 @@ def check_scenes(poses, discs, walls, own, view_starts=None, disc_starts=None):
                 "view_starts and disc_starts must have the same length (scenes + 1), got"
                 f" {view_starts.shape[0]} and {disc_starts.shape[0]}"
             )
+    poses, discs = check_frame(poses, discs, walls, own, view_starts, disc_starts)
+    return poses, discs, walls, own, view_starts, disc_starts
+
+
+def check_frame(poses, discs, walls, own, view_starts, disc_starts):
+    """A frame's poses and discs (check_scene's) against walls, own and starts
+    that :func:`check_scenes` has already checked and converted: their layout,
+    then every value in one numba pass. Returns the two as float64 arrays."""
+    poses, discs = _table("poses", poses), _table("discs", discs)
     code, i, j = _first_problem(poses, discs, walls, own, view_starts, disc_starts)
     if code:
         message = _message(code, i, j, poses, discs, walls, own, view_starts, disc_starts)
         raise ValueError(message)
-    return poses, discs, walls, own, view_starts, disc_starts
+    return poses, discs
 
 
 def check_keys(name, value, count):

@@ -7,7 +7,7 @@ import numpy as np
 
 from render.camera import Camera
 from render.raycast import render_kernel
-from render.scene import _first_problem, _message, _table, check_keys, check_scenes
+from render.scene import check_frame, check_keys, check_scenes
 from render.shading import Shading
 
 __all__ = ["Scenes", "render_scenes", "render_views"]
@@ -48,8 +48,8 @@ def render_views(
     poses, discs, walls, own, view_starts, disc_starts = check_scenes(poses, discs, walls, own)
     noise_keys = np.array((int(noise_key) & _KEY_MASK,), dtype=np.uint64)  # as_key's bits
     texture_seeds = _seeds(shading.kernel_numbers.texture_seed)
-    return _render(cam, shading, poses, discs, walls, own, view_starts, disc_starts, noise_keys,
-                   texture_seeds)  # fmt: skip
+    return _render(cam, _numbers(cam, shading), poses, discs, walls, own, view_starts,
+                   disc_starts, noise_keys, texture_seeds)  # fmt: skip
 
 
 def render_scenes(
@@ -85,52 +85,40 @@ def render_scenes(
     poses, discs, walls, own, view_starts, disc_starts = check_scenes(
         poses, discs, walls, own, view_starts, disc_starts
     )
-    noise_keys = check_keys("noise_keys", noise_keys, view_starts.shape[0] - 1)
-    scenes = Scenes(cam, walls, own, view_starts, disc_starts, shading=shading,
-                    texture_seeds=texture_seeds, observers=poses.shape[0])
-    return scenes.render(poses, discs, noise_keys)
+    scenes = view_starts.shape[0] - 1
+    noise_keys = check_keys("noise_keys", noise_keys, scenes)
+    texture_seeds = _texture_seeds(shading, texture_seeds, scenes)
+    return _render(cam, _numbers(cam, shading), poses, discs, walls, own, view_starts,
+                   disc_starts, noise_keys, texture_seeds)  # fmt: skip
 
 
 class Scenes:
     """What :func:`render_scenes` takes but the poses, discs and noise keys, checked
     once, for a loop that renders the same scenes frame after frame (a batch of
-    trials): :meth:`render` then checks only what changes, in one numba pass.
-
-    ``observers``: the number of observers (None: ``view_starts[-1]``) when ``own`` is None.
-    """
+    trials): :meth:`render` then checks only what changes (render.scene.check_frame)."""
 
     def __init__(self, cam: Camera, walls, own, view_starts, disc_starts, *,
-                 shading: Shading | None = None, texture_seeds=None, observers=None):
+                 shading: Shading | None = None, texture_seeds=None):
         self.cam = cam
         self.shading = _check_render(cam, shading)
-        n = observers if observers is not None else _last(view_starts)
-        poses, discs = np.zeros((n, 3)), np.ones((_last(disc_starts), 4))
+        # the layout is checked with stand-ins for the poses and discs, sized by the starts
+        stand_in = np.zeros((_last(view_starts), 3)), np.ones((_last(disc_starts), 4))
         _, _, self.walls, self.own, self.view_starts, self.disc_starts = check_scenes(
-            poses, discs, walls, own, view_starts, disc_starts)
+            *stand_in, walls, own, view_starts, disc_starts)
         self.count = self.view_starts.shape[0] - 1
-        if texture_seeds is None:
-            seed = self.shading.kernel_numbers.texture_seed
-            texture_seeds = np.full(self.count, seed, dtype=np.uint64)
-        self.texture_seeds = check_keys("texture_seeds", texture_seeds, self.count)
-        # the numbers as plain tuples, cheaper to dispatch on (render.kernel_args)
-        self._numbers = (tuple(cam.kernel_numbers), tuple(self.shading.kernel_numbers))
+        self.texture_seeds = _texture_seeds(self.shading, texture_seeds, self.count)
+        self._numbers = _numbers(cam, self.shading)
 
     def render(self, poses, discs, noise_keys) -> np.ndarray:
         """(n, cam.height, cam.width) uint8: every observer's view, as
         :func:`render_scenes` draws it from these poses, discs and noise keys."""
-        poses, discs = _table("poses", poses), _table("discs", discs)
-        code, i, j = _first_problem(poses, discs, self.walls, self.own, self.view_starts,
-                                    self.disc_starts)
-        if code:
-            raise ValueError(_message(code, i, j, poses, discs, self.walls, self.own,
-                                      self.view_starts, self.disc_starts))
+        poses, discs = check_frame(poses, discs, self.walls, self.own, self.view_starts,
+                                   self.disc_starts)
         if not (type(noise_keys) is np.ndarray and noise_keys.dtype is _UINT64
                 and noise_keys.shape == (self.count,)):
             noise_keys = check_keys("noise_keys", noise_keys, self.count)
-        out = np.empty((poses.shape[0], self.cam.height, self.cam.width), dtype=np.uint8)
-        render_kernel(poses, discs, self.walls, self.own, self.view_starts, self.disc_starts,
-                      *self._numbers, noise_keys, self.texture_seeds, self.cam.noise_table, out)
-        return out
+        return _render(self.cam, self._numbers, poses, discs, self.walls, self.own,
+                       self.view_starts, self.disc_starts, noise_keys, self.texture_seeds)
 
 
 _UINT64 = np.dtype(np.uint64)
@@ -144,6 +132,19 @@ def _last(starts):
         return 0
 
 
+def _texture_seeds(shading, texture_seeds, scenes):
+    """(scenes,) uint64: the given seeds, checked, or the shading's for every scene."""
+    if texture_seeds is None:
+        return np.full(scenes, shading.kernel_numbers.texture_seed, dtype=np.uint64)
+    return check_keys("texture_seeds", texture_seeds, scenes)
+
+
+def _numbers(cam, shading):
+    """The kernel's camera and shading numbers as plain tuples, cheaper to dispatch
+    on (render.kernel_args)."""
+    return tuple(cam.kernel_numbers), tuple(shading.kernel_numbers)
+
+
 def _check_render(cam, shading) -> Shading:
     if not isinstance(cam, Camera):
         raise ValueError(f"cam must be a render.Camera, got {type(cam).__name__}")
@@ -154,14 +155,12 @@ def _check_render(cam, shading) -> Shading:
     return shading
 
 
-def _render(cam, shading, poses, discs, walls, own, view_starts, disc_starts, noise_keys,
+def _render(cam, numbers, poses, discs, walls, own, view_starts, disc_starts, noise_keys,
             texture_seeds):  # fmt: skip
+    """The one call of the kernel, on checked input; ``numbers``: :func:`_numbers`."""
     out = np.empty((poses.shape[0], cam.height, cam.width), dtype=np.uint8)
-    # the numbers as plain tuples, cheaper to dispatch on (render.kernel_args)
-    render_kernel(
-        poses, discs, walls, own, view_starts, disc_starts, tuple(cam.kernel_numbers),
-        tuple(shading.kernel_numbers), noise_keys, texture_seeds, cam.noise_table, out,
-    )  # fmt: skip
+    render_kernel(poses, discs, walls, own, view_starts, disc_starts, *numbers, noise_keys,
+                  texture_seeds, cam.noise_table, out)
     return out
 
 
